@@ -1,0 +1,131 @@
+//! A run-time description of a generated mechanism: its points, how each is constructed, its
+//! rigid links and their mass elements, all in SI units with the model's current parameters.
+//!
+//! The generated code does not need it (it has everything folded in); it exists for the
+//! algorithms that work on the structure itself, such as the Newton-Euler formulation, plots
+//! and reports.
+
+/// Which side of a directed line a dyad point lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// `cross(to - from, p - from) > 0`.
+    Left,
+    /// `cross(to - from, p - from) < 0`.
+    Right,
+}
+
+/// How a point's position follows from the crank angle and the points before it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PointKind {
+    /// Fixed to the ground at `at` (metres).
+    Ground { at: [f64; 2] },
+    /// The driven crank's tip: `pivot + length (cos q, sin q)`.
+    Crank { pivot: usize, length: f64 },
+    /// Intersection of `circle(a, length_a)` and `circle(b, length_b)` on `side` of the directed
+    /// line `a -> b`.
+    Dyad {
+        a: usize,
+        length_a: f64,
+        b: usize,
+        length_b: f64,
+        side: Side,
+    },
+    /// Rigidly attached to link `link` (an index into [`Mechanism::links`]).
+    Rigid { link: usize },
+}
+
+/// A named point of the mechanism.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointDef {
+    pub name: &'static str,
+    pub kind: PointKind,
+}
+
+/// A lumped mass element of a link, in the link's own frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MassElement {
+    /// Mass in kg.
+    pub mass: f64,
+    /// Centre of mass in the link frame (metres).
+    pub com: [f64; 2],
+    /// Moment of inertia about the element's own centre of mass, kg m^2.
+    pub inertia: f64,
+}
+
+/// One rigid moving link.
+///
+/// Its frame has the origin at `points[0]` and the x axis towards `points[1]`; `local[i]` is the
+/// position of `points[i]` in that frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkDef {
+    /// The body name from the models file, or `"A-B"` for a link without a body line.
+    pub name: &'static str,
+    /// Indices into [`Mechanism::points`] of the points carried by this link.
+    pub points: Vec<usize>,
+    /// Link-frame coordinates of `points`, metres.
+    pub local: Vec<[f64; 2]>,
+    /// The link's mass elements (empty for a massless link).
+    pub masses: Vec<MassElement>,
+    /// Whether the motor drives this link (the crank).
+    pub driven: bool,
+}
+
+impl LinkDef {
+    /// Total mass, kg.
+    pub fn mass(&self) -> f64 {
+        self.masses.iter().map(|m| m.mass).sum()
+    }
+
+    /// Combined centre of mass in the link frame (the frame origin for a massless link).
+    pub fn com(&self) -> [f64; 2] {
+        let m = self.mass();
+        if m == 0.0 {
+            return [0.0, 0.0];
+        }
+        let sx: f64 = self.masses.iter().map(|e| e.mass * e.com[0]).sum();
+        let sy: f64 = self.masses.iter().map(|e| e.mass * e.com[1]).sum();
+        [sx / m, sy / m]
+    }
+
+    /// Moment of inertia about the combined centre of mass (parallel-axis theorem), kg m^2.
+    pub fn inertia(&self) -> f64 {
+        let c = self.com();
+        self.masses
+            .iter()
+            .map(|e| {
+                let (dx, dy) = (e.com[0] - c[0], e.com[1] - c[1]);
+                e.inertia + e.mass * (dx * dx + dy * dy)
+            })
+            .sum()
+    }
+}
+
+/// The whole mechanism.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mechanism {
+    /// Model name as written in the models file.
+    pub name: &'static str,
+    /// Points in construction order (every point only refers to earlier ones).
+    pub points: Vec<PointDef>,
+    /// Moving links.
+    pub links: Vec<LinkDef>,
+    /// Index of the footplate (end-effector) point, where the force `F` acts.
+    pub footplate: usize,
+    /// Gravitational acceleration, m/s^2, acting along -y.
+    pub gravity: f64,
+}
+
+impl Mechanism {
+    /// Index of the point called `name`.
+    pub fn point_index(&self, name: &str) -> Option<usize> {
+        self.points.iter().position(|p| p.name == name)
+    }
+
+    /// Index of the driven link.
+    pub fn crank_link(&self) -> usize {
+        self.links
+            .iter()
+            .position(|l| l.driven)
+            .expect("a generated mechanism always has a driven link")
+    }
+}
