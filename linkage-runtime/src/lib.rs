@@ -3,14 +3,22 @@
 //! - [`Linkage`]: the trait generated models implement (generic over the scalar), and
 //!   [`Model`], its object-safe `f64` view.
 //! - [`Mechanism`]: the structure and mass properties of a model at run time.
+//! - [`chain`]: numeric kinematics of a [`Mechanism`]; [`newton_euler`]: constrained
+//!   Newton-Euler inverse dynamics on it (torque and bearing loads), independent of generated code.
 
 mod linkage;
 mod mechanism;
 mod real;
 
+pub mod chain;
+pub mod newton_euler;
+
 pub use linkage::{IkSolution, Linkage, LinkageError, Model, OpCounts, Pose, Terms};
 pub use mechanism::{LinkDef, MassElement, Mechanism, PointDef, PointKind, Side};
 pub use real::Real;
+
+pub use chain::{ChainState, LinkState, PointState};
+pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
 
 /// Re-exported so generated code and tests name one version of the dual numbers.
 pub use num_dual;

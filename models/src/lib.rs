@@ -1,1 +1,100 @@
+//! The models file: every linkage the toolkit ships, declared with `linkage!`.
+//!
+//! Each model is a struct implementing [`linkage_runtime::Linkage`]; [`all`] lists them for
+//! code that picks one by name.
 
+use linkage_macros::linkage;
+use linkage_runtime::Model;
+
+linkage! {
+    /// The crank-rocker that carries the footplate of the gait trainer (SPEC section 2).
+    pub GaitTrainer {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground O0 = (0, 0);
+        ground O4 = (547.5, 330);
+        crank O1 = about O0, length 185;
+        dyad O2 = circle(O1, 438) & circle(O4, 454), right of O1 -> O4;
+        rigid O3 = from O2, 176 at -54 from O1 -> O2;
+        footplate O3;
+        body crank on O0-O1: mass 7.7, com at O0, inertia 0.1318;
+        body coupler on O1-O2: mass 1.7, com at mid, inertia 0.0275;
+        body coupler on O2-O3: mass 0.8, com at mid, inertia 0.00223;
+        body rocker on O4-O2: mass 2.4, com at mid, inertia 0.04172;
+    }
+
+    /// The gait trainer with every length, mass, centre of mass and inertia a runtime
+    /// parameter: for CAD values, parameter studies and random-geometry tests.
+    pub GaitTrainerParametric {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground O0 = (0, 0);
+        ground O4 = (param(o4x = 547.5), param(o4y = 330));
+        crank O1 = about O0, length param(l1 = 185);
+        dyad O2 = circle(O1, param(l2 = 438)) & circle(O4, param(l4 = 454)), right of O1 -> O4;
+        rigid O3 = from O2, param(l3 = 176) at param(arm_angle = -54) from O1 -> O2;
+        footplate O3;
+        body crank on O0-O1: mass param(m1 = 7.7), com (param(c1_along = 0), param(c1_across = 0)), inertia param(i1 = 0.1318);
+        body coupler on O1-O2: mass param(m2 = 1.7), com (param(c2_along = 219), param(c2_across = 0)), inertia param(i2 = 0.0275);
+        body coupler on O2-O3: mass param(m3 = 0.8), com (param(c3_along = 88), param(c3_across = 0)), inertia param(i3 = 0.00223);
+        body rocker on O4-O2: mass param(m4 = 2.4), com (param(c4_along = 227), param(c4_across = 0)), inertia param(i4 = 0.04172);
+    }
+
+    /// A textbook Grashof crank-rocker (ground 400, crank 100, coupler 350, rocker 300 mm) with
+    /// an off-line coupler point and off-centre centres of mass, the crank pivot away from the
+    /// origin and the wrist on the left branch.
+    pub CrankRocker {
+        units(length mm, angle deg, mass kg, inertia kgmm2);
+        ground A = (50, -20);
+        ground D = (450, -20);
+        crank B = about A, length 100;
+        dyad C = circle(B, 350) & circle(D, 300), left of B -> D;
+        rigid P = from B, 250 at 30 from B -> C;
+        footplate P;
+        body crank on A-B: mass 1.2, com (40, 5), inertia 1500;
+        body coupler on B-C: mass 2.0, com (160, 35), inertia 25000;
+        body rocker on D-C: mass 1.5, com (140, -10), inertia 12000;
+    }
+
+    /// A Grashof drag link (double crank): the ground link is the shortest, so crank and
+    /// follower both turn fully.
+    pub DragLink {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground O0 = (0, 0);
+        ground O4 = (100, 0);
+        crank O1 = about O0, length 250;
+        dyad O2 = circle(O1, 300) & circle(O4, 320), left of O1 -> O4;
+        rigid O3 = from O1, 150 at 20 from O1 -> O2;
+        footplate O3;
+        body crank on O0-O1: mass 3.0, com at mid, inertia 0.02;
+        body coupler on O1-O2: mass 2.5, com at mid, inertia 0.02;
+        body follower on O4-O2: mass 2.8, com (150, 10), inertia 0.025;
+    }
+}
+
+/// Every model of the models file with its default parameters.
+pub fn all() -> Vec<Box<dyn Model>> {
+    vec![
+        Box::new(GaitTrainer),
+        Box::new(GaitTrainerParametric::default()),
+        Box::new(CrankRocker),
+        Box::new(DragLink),
+    ]
+}
+
+/// The kebab-case name of a model (`GaitTrainer` -> `gait-trainer`).
+pub fn cli_name(model: &dyn Model) -> String {
+    let mut out = String::new();
+    for (i, ch) in model.name().chars().enumerate() {
+        if ch.is_uppercase() && i > 0 {
+            out.push('-');
+        }
+        out.extend(ch.to_lowercase());
+    }
+    out
+}
+
+/// The model called `name` (kebab-case as in [`cli_name`] or as written in the models file).
+pub fn by_name(name: &str) -> Option<Box<dyn Model>> {
+    all()
+        .into_iter()
+        .find(|m| cli_name(m.as_ref()) == name || m.name() == name)
+}

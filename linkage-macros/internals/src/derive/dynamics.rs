@@ -1,0 +1,100 @@
+//! The Lagrangian terms of the one-degree-of-freedom chain.
+//!
+//! With `p_i(q)` the centre of mass of element `i` and `u_k(q)` the unit x axis of its link,
+//! `dphi_k/dq = u_k x du_k/dq` (exact: `u_k` has unit length for every `q`). Both follow the loop
+//! closure through the chain rule, so neither of the classic mistakes (treating the coupler
+//! angle as independent of `q`, or giving every link the crank's angular velocity) can occur.
+
+use super::kinematics::Kinematics;
+use crate::model::Model;
+use crate::sym::diff::Differentiator;
+use crate::sym::{Graph, Id, Node};
+
+/// Every dynamics term, as nodes of the kinematics graph.
+pub struct Dynamics {
+    pub kin: Kinematics,
+    pub qd: Id,
+    pub d11: Id,
+    pub dd11: Id,
+    pub c11: Id,
+    pub gravity: Id,
+    pub potential: Id,
+    pub kinetic: Id,
+    pub footplate: [Id; 2],
+    pub jacobian: [Id; 2],
+    pub jacobian_dq: [Id; 2],
+}
+
+fn var_of(g: &Graph, id: Id) -> crate::sym::VarId {
+    match g.node(id) {
+        Node::Var(v) => v,
+        other => unreachable!("state inputs are variables, found {other:?}"),
+    }
+}
+
+impl Dynamics {
+    /// Derives the dynamics of `model` into `g` (variables: `q`, `qd`, then the parameters).
+    pub fn build(g: &mut Graph, model: &Model) -> Dynamics {
+        let kin = Kinematics::build(g, model, &["qd"]);
+        let qd = kin.extra[0];
+        let mut dq = Differentiator::new(var_of(g, kin.q));
+        let grav = kin.inputs.value(g, model.gravity);
+
+        let mut d11 = g.zero();
+        let mut height = g.zero();
+        for (k, link) in model.links.iter().enumerate() {
+            let axis = kin.frames[k].axis;
+            let du = [dq.diff(g, axis[0]), dq.diff(g, axis[1])];
+            let omega = {
+                let a = g.mul(axis[0], du[1]);
+                let b = g.mul(axis[1], du[0]);
+                g.sub(a, b)
+            };
+            let omega2 = g.square(omega);
+            for (e, m) in link.masses.iter().enumerate() {
+                let p = kin.com_world[k][e];
+                let v = [dq.diff(g, p[0]), dq.diff(g, p[1])];
+                let mass = kin.inputs.value(g, m.mass);
+                let inertia = kin.inputs.value(g, m.inertia);
+                let vx2 = g.square(v[0]);
+                let vy2 = g.square(v[1]);
+                let v2 = g.add(vx2, vy2);
+                let lin = g.mul(mass, v2);
+                let rot = g.mul(inertia, omega2);
+                let term = g.add(lin, rot);
+                d11 = g.add(d11, term);
+                let mh = g.mul(mass, p[1]);
+                height = g.add(height, mh);
+            }
+        }
+        let potential = g.mul(grav, height);
+        let gravity = dq.diff(g, potential);
+        let dd11 = dq.diff(g, d11);
+        let half = g.constant(0.5);
+        let c11 = {
+            let t = g.mul(dd11, qd);
+            g.mul(half, t)
+        };
+        let kinetic = {
+            let qd2 = g.square(qd);
+            let t = g.mul(d11, qd2);
+            g.mul(half, t)
+        };
+        let footplate = kin.points[model.footplate];
+        let jacobian = [dq.diff(g, footplate[0]), dq.diff(g, footplate[1])];
+        let jacobian_dq = [dq.diff(g, jacobian[0]), dq.diff(g, jacobian[1])];
+        Dynamics {
+            kin,
+            qd,
+            d11,
+            dd11,
+            c11,
+            gravity,
+            potential,
+            kinetic,
+            footplate,
+            jacobian,
+            jacobian_dq,
+        }
+    }
+}

@@ -1,0 +1,285 @@
+//! Positions of every point, link frames and centres of mass as functions of `q`.
+
+use super::{Guard, GuardKind, Inputs};
+use crate::model::{Com, Model, PointKind, Side};
+use crate::sym::{Graph, Id};
+
+/// A link's frame: the origin point and the unit vector of its x axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub origin: usize,
+    pub axis: [Id; 2],
+}
+
+/// Forward kinematics in a graph whose variable 0 is `q`.
+pub struct Kinematics {
+    pub q: Id,
+    /// The extra state variables, in the order asked for.
+    pub extra: Vec<Id>,
+    pub inputs: Inputs,
+    /// World position of every point.
+    pub points: Vec<[Id; 2]>,
+    pub frames: Vec<Frame>,
+    /// Link-frame coordinates of each link's points, parallel to `Link::points` (independent of
+    /// `q`).
+    pub local: Vec<Vec<[Id; 2]>>,
+    /// Per link, per mass element: the centre of mass in the link frame, and in the world.
+    pub com_local: Vec<Vec<[Id; 2]>>,
+    pub com_world: Vec<Vec<[Id; 2]>>,
+    pub guards: Vec<Guard>,
+}
+
+/// `(-v_y, v_x)`: `v` turned a quarter turn counter-clockwise.
+fn perp(g: &mut Graph, v: [Id; 2]) -> [Id; 2] {
+    [g.neg(v[1]), v[0]]
+}
+
+fn add2(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> [Id; 2] {
+    [g.add(a[0], b[0]), g.add(a[1], b[1])]
+}
+
+fn sub2(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> [Id; 2] {
+    [g.sub(a[0], b[0]), g.sub(a[1], b[1])]
+}
+
+fn scale2(g: &mut Graph, k: Id, v: [Id; 2]) -> [Id; 2] {
+    [g.mul(k, v[0]), g.mul(k, v[1])]
+}
+
+fn dot(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> Id {
+    let x = g.mul(a[0], b[0]);
+    let y = g.mul(a[1], b[1]);
+    g.add(x, y)
+}
+
+/// `v / |v|`, for vectors that do not depend on `q` (the root folds for constant geometry).
+fn normalize(g: &mut Graph, v: [Id; 2]) -> [Id; 2] {
+    let n2 = dot(g, v, v);
+    let n = g.sqrt(n2);
+    [g.div(v[0], n), g.div(v[1], n)]
+}
+
+/// `o + l_x u + l_y perp(u)`: a link-frame point in the world.
+pub fn to_world(g: &mut Graph, origin: [Id; 2], axis: [Id; 2], local: [Id; 2]) -> [Id; 2] {
+    let along = scale2(g, local[0], axis);
+    let normal = perp(g, axis);
+    let across = scale2(g, local[1], normal);
+    let offset = add2(g, along, across);
+    add2(g, origin, offset)
+}
+
+/// The intersection offset of circle(a, la) and circle(b, lb) from `a`, on `side` of `a -> b`:
+/// `alpha e + sigma beta perp(e)`, `e = b - a`. Returns the offset from `a` and from `b`.
+pub fn dyad_offsets(
+    g: &mut Graph,
+    a: [Id; 2],
+    la: Id,
+    b: [Id; 2],
+    lb: Id,
+    side: Side,
+    point: &str,
+    guards: &mut Vec<Guard>,
+) -> ([Id; 2], [Id; 2]) {
+    let e = sub2(g, b, a);
+    let d2 = dot(g, e, e);
+    guards.push(Guard {
+        value: d2,
+        kind: GuardKind::Positive,
+        point: point.to_string(),
+        reason: "have the same centre",
+    });
+    let one = g.one();
+    let inv = g.div(one, d2);
+    let la2 = g.square(la);
+    let lb2 = g.square(lb);
+    let diff = g.sub(la2, lb2);
+    let half = g.constant(0.5);
+    let t = g.mul(diff, inv);
+    let t = g.mul(half, t);
+    let alpha = g.add(half, t);
+    let r = g.mul(la2, inv);
+    let a2 = g.square(alpha);
+    let h2 = g.sub(r, a2);
+    guards.push(Guard {
+        value: h2,
+        kind: GuardKind::NonNegative,
+        point: point.to_string(),
+        reason: "do not meet",
+    });
+    let beta = g.sqrt(h2);
+    let beta = match side {
+        Side::Left => beta,
+        Side::Right => g.neg(beta),
+    };
+    let along = scale2(g, alpha, e);
+    let n = perp(g, e);
+    let across = scale2(g, beta, n);
+    let from_a = add2(g, along, across);
+    let from_b = sub2(g, from_a, e);
+    (from_a, from_b)
+}
+
+impl Kinematics {
+    /// Builds the kinematics of `model` in `g`, declaring `q` (and `extra` state variables
+    /// after it) then the parameters.
+    pub fn build(g: &mut Graph, model: &Model, extra: &[&str]) -> Kinematics {
+        let q = g.var("q");
+        let extra = extra.iter().map(|name| g.var(*name)).collect();
+        let inputs = Inputs::declare(g, model);
+        let (s, c) = (g.sin(q), g.cos(q));
+        let mut guards = Vec::new();
+        let zero = g.zero();
+        let n = model.points.len();
+        let mut points: Vec<[Id; 2]> = Vec::with_capacity(n);
+        let mut frames: Vec<Option<Frame>> = vec![None; model.links.len()];
+        let mut local: Vec<Vec<[Id; 2]>> = model
+            .links
+            .iter()
+            .map(|l| vec![[zero, zero]; l.points.len()])
+            .collect();
+        let link_of = |origin: usize, p: usize| {
+            model
+                .links
+                .iter()
+                .position(|l| l.points[0] == origin && l.points[1] == p)
+                .expect("every crank and dyad creates its links")
+        };
+        for (i, point) in model.points.iter().enumerate() {
+            let pos = match point.kind {
+                PointKind::Ground { x, y } => [inputs.value(g, x), inputs.value(g, y)],
+                PointKind::Crank { pivot, length } => {
+                    let l = inputs.value(g, length);
+                    let k = link_of(pivot, i);
+                    frames[k] = Some(Frame {
+                        origin: pivot,
+                        axis: [c, s],
+                    });
+                    local[k][1] = [l, zero];
+                    let off = scale2(g, l, [c, s]);
+                    add2(g, points[pivot], off)
+                }
+                PointKind::Dyad {
+                    a,
+                    length_a,
+                    b,
+                    length_b,
+                    side,
+                } => {
+                    let (la, lb) = (inputs.value(g, length_a), inputs.value(g, length_b));
+                    let name = point.name.to_string();
+                    let (from_a, from_b) =
+                        dyad_offsets(g, points[a], la, points[b], lb, side, &name, &mut guards);
+                    for (centre, offset, len) in [(a, from_a, la), (b, from_b, lb)] {
+                        let k = link_of(centre, i);
+                        let inv = {
+                            let one = g.one();
+                            g.div(one, len)
+                        };
+                        frames[k] = Some(Frame {
+                            origin: centre,
+                            axis: scale2(g, inv, offset),
+                        });
+                        local[k][1] = [len, zero];
+                    }
+                    add2(g, points[a], from_a)
+                }
+                PointKind::Rigid {
+                    link,
+                    from,
+                    distance,
+                    angle,
+                    line,
+                } => {
+                    let spot = |p: usize| {
+                        model.links[link]
+                            .points
+                            .iter()
+                            .position(|&x| x == p)
+                            .expect("validated: the link carries the point")
+                    };
+                    let (lf, l0, l1) = (
+                        local[link][spot(from)],
+                        local[link][spot(line.0)],
+                        local[link][spot(line.1)],
+                    );
+                    let d = sub2(g, l1, l0);
+                    let dir = normalize(g, d);
+                    let (dist, ang) = (inputs.value(g, distance), inputs.value(g, angle));
+                    let (sa, ca) = (g.sin(ang), g.cos(ang));
+                    let x = {
+                        let p = g.mul(ca, dir[0]);
+                        let r = g.mul(sa, dir[1]);
+                        g.sub(p, r)
+                    };
+                    let y = {
+                        let p = g.mul(sa, dir[0]);
+                        let r = g.mul(ca, dir[1]);
+                        g.add(p, r)
+                    };
+                    let off = scale2(g, dist, [x, y]);
+                    let here = add2(g, lf, off);
+                    local[link][spot(i)] = here;
+                    let frame = frames[link].expect("a link's frame exists before its rigid points");
+                    to_world(g, points[frame.origin], frame.axis, here)
+                }
+            };
+            points.push(pos);
+        }
+        let frames: Vec<Frame> = frames
+            .into_iter()
+            .map(|f| f.expect("every link gets a frame"))
+            .collect();
+        let mut com_local = Vec::new();
+        let mut com_world = Vec::new();
+        for (k, link) in model.links.iter().enumerate() {
+            let spot = |p: usize| link.points.iter().position(|&x| x == p).expect("on link");
+            let mut cl = Vec::new();
+            let mut cw = Vec::new();
+            for m in &link.masses {
+                let (f, t) = (local[k][spot(m.segment.0)], local[k][spot(m.segment.1)]);
+                let here = match m.com {
+                    Com::Mid => {
+                        let sum = add2(g, f, t);
+                        let half = g.constant(0.5);
+                        scale2(g, half, sum)
+                    }
+                    Com::At(p) => local[k][spot(p)],
+                    Com::Offset(along, across) => {
+                        let d = sub2(g, t, f);
+                        let u = normalize(g, d);
+                        let (al, ac) = (inputs.value(g, along), inputs.value(g, across));
+                        let a = scale2(g, al, u);
+                        let n = perp(g, u);
+                        let b = scale2(g, ac, n);
+                        let off = add2(g, a, b);
+                        add2(g, f, off)
+                    }
+                };
+                cl.push(here);
+                let frame = frames[k];
+                cw.push(to_world(g, points[frame.origin], frame.axis, here));
+            }
+            com_local.push(cl);
+            com_world.push(cw);
+        }
+        Kinematics {
+            q,
+            extra,
+            inputs,
+            points,
+            frames,
+            local,
+            com_local,
+            com_world,
+            guards,
+        }
+    }
+
+    /// Absolute angle of each link's x axis (for the pose; the dynamics never need angles).
+    pub fn link_angles(&self, g: &mut Graph) -> Vec<Id> {
+        self.frames
+            .iter()
+            .map(|f| g.atan2(f.axis[1], f.axis[0]))
+            .collect()
+    }
+}

@@ -1,0 +1,60 @@
+//! Kinematics and Lagrangian dynamics of a validated [`Model`] as expressions in one graph.
+//!
+//! Everything is Cartesian: the crank angle enters only through one `sin`/`cos` pair, each
+//! dyad costs one division and one square root, and link orientations are unit vectors, never
+//! angles (angles appear only in the pose, for display). Derivatives with respect to `q` are
+//! exact and share subexpressions with the positions they come from.
+
+mod dynamics;
+mod inverse;
+mod kinematics;
+
+pub use dynamics::Dynamics;
+pub use inverse::WristIk;
+pub use kinematics::{Frame, Kinematics};
+
+use crate::model::{Model, Value};
+use crate::sym::{Graph, Id};
+
+/// Which condition a run-time guard checks before a division or square root.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GuardKind {
+    /// `value > 0`: the circle centres of a dyad coincide otherwise.
+    Positive,
+    /// `value >= 0`: the circles of a dyad do not meet otherwise.
+    NonNegative,
+}
+
+/// A condition the generated code checks, returning an error naming `point` when it fails.
+#[derive(Clone, Debug)]
+pub struct Guard {
+    pub value: Id,
+    pub kind: GuardKind,
+    pub point: String,
+    pub reason: &'static str,
+}
+
+/// The inputs of a derivation graph: the state variables and one node per parameter.
+pub struct Inputs {
+    pub params: Vec<Id>,
+}
+
+impl Inputs {
+    /// Declares one variable per parameter (after the state variables already declared).
+    pub fn declare(graph: &mut Graph, model: &Model) -> Inputs {
+        let params = model
+            .params
+            .iter()
+            .map(|p| graph.var(format!("p_{}", p.name)))
+            .collect();
+        Inputs { params }
+    }
+
+    /// The node of a model value.
+    pub fn value(&self, graph: &mut Graph, v: Value) -> Id {
+        match v {
+            Value::Const(c) => graph.constant(c),
+            Value::Param(p) => self.params[p],
+        }
+    }
+}

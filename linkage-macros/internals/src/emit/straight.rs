@@ -1,0 +1,225 @@
+//! Straight-line code for a set of graph outputs: one `let` per operation, in topological
+//! order, with run-time guards where a division or root could fail.
+
+use crate::derive::{Guard, GuardKind};
+use crate::sym::{Graph, Id, Node, VarId};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::HashSet;
+
+/// Operation counts of emitted code (mirrors `linkage_runtime::OpCounts`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    pub adds: u32,
+    pub muls: u32,
+    pub divs: u32,
+    pub negs: u32,
+    pub sqrts: u32,
+    pub transcendentals: u32,
+}
+
+impl OpCounts {
+    /// `linkage_runtime::OpCounts { .. }` with these values.
+    pub fn to_tokens(self) -> TokenStream {
+        let OpCounts {
+            adds,
+            muls,
+            divs,
+            negs,
+            sqrts,
+            transcendentals,
+        } = self;
+        quote! {
+            ::linkage_runtime::OpCounts {
+                adds: #adds, muls: #muls, divs: #divs, negs: #negs,
+                sqrts: #sqrts, transcendentals: #transcendentals,
+            }
+        }
+    }
+}
+
+/// What to emit and how.
+pub struct Body<'a> {
+    pub graph: &'a Graph,
+    pub roots: &'a [Id],
+    pub guards: &'a [Guard],
+    /// The Rust name of each graph variable, by variable id.
+    pub var_names: &'a [TokenStream],
+    /// The scalar type (`S` in generic code, `f64` for the mechanism description).
+    pub scalar: TokenStream,
+    /// The statement that returns the error of a failed guard.
+    pub fail: &'a dyn Fn(&Guard) -> TokenStream,
+}
+
+/// The emitted statements, one expression per root, and the operation counts.
+pub struct Emitted {
+    pub statements: TokenStream,
+    /// The variables the code reads.
+    pub used_vars: HashSet<VarId>,
+    pub roots: Vec<TokenStream>,
+    pub counts: OpCounts,
+}
+
+impl Body<'_> {
+    fn negated(&self, id: Id) -> Option<Id> {
+        match self.graph.node(id) {
+            Node::Mul(c, x) if self.graph.as_const(c) == Some(-1.0) => Some(x),
+            _ => None,
+        }
+    }
+
+    /// The operands a node's emitted expression refers to (after the `a + (-b) = a - b` and
+    /// inline-constant peepholes).
+    fn operands(&self, id: Id) -> Vec<Id> {
+        let g = self.graph;
+        let mut out: Vec<Id> = match g.node(id) {
+            Node::Const(_) | Node::Var(_) => vec![],
+            Node::Add(a, b) => vec![self.negated(a).unwrap_or(a), self.negated(b).unwrap_or(b)],
+            n => n.children().collect(),
+        };
+        out.retain(|&o| !matches!(g.node(o), Node::Const(_)));
+        out
+    }
+
+    fn operand(&self, id: Id) -> TokenStream {
+        match self.graph.node(id) {
+            Node::Const(bits) => self.literal(f64::from_bits(bits)),
+            Node::Var(v) => self.var_names[v.0 as usize].clone(),
+            _ => {
+                let name = format_ident!("t{}", id.0);
+                quote!(#name)
+            }
+        }
+    }
+
+    fn literal(&self, c: f64) -> TokenStream {
+        let s = &self.scalar;
+        let lit = Literal::f64_unsuffixed(c.abs());
+        if c < 0.0 {
+            quote!(<#s as ::linkage_runtime::Real>::lit(-#lit))
+        } else {
+            quote!(<#s as ::linkage_runtime::Real>::lit(#lit))
+        }
+    }
+
+    /// Emits every node the roots need, once, in id (= topological) order.
+    pub fn emit(&self) -> Emitted {
+        let g = self.graph;
+        let mut needed = HashSet::new();
+        let mut used_vars = HashSet::new();
+        let mut stack: Vec<Id> = self.roots.to_vec();
+        while let Some(id) = stack.pop() {
+            match g.node(id) {
+                Node::Var(v) => {
+                    used_vars.insert(v);
+                }
+                Node::Const(_) => {}
+                _ => {
+                    if needed.insert(id) {
+                        stack.extend(self.operands(id));
+                    }
+                }
+            }
+        }
+        let mut order: Vec<Id> = needed.iter().copied().collect();
+        order.sort();
+        let mut counts = OpCounts::default();
+        let mut statements = TokenStream::new();
+        let mut done = HashSet::new();
+        let s = &self.scalar;
+        for id in order {
+            if done.contains(&id) {
+                continue;
+            }
+            let name = format_ident!("t{}", id.0);
+            let expr = match g.node(id) {
+                Node::Add(a, b) => {
+                    counts.adds += 1;
+                    match (self.negated(a), self.negated(b)) {
+                        (None, None) => {
+                            let (a, b) = (self.operand(a), self.operand(b));
+                            quote!(#a + #b)
+                        }
+                        (None, Some(nb)) => {
+                            let (a, nb) = (self.operand(a), self.operand(nb));
+                            quote!(#a - #nb)
+                        }
+                        (Some(na), None) => {
+                            let (b, na) = (self.operand(b), self.operand(na));
+                            quote!(#b - #na)
+                        }
+                        (Some(na), Some(nb)) => {
+                            counts.negs += 1;
+                            let (na, nb) = (self.operand(na), self.operand(nb));
+                            quote!(-#na - #nb)
+                        }
+                    }
+                }
+                Node::Mul(a, b) => match self.negated(id) {
+                    Some(x) => {
+                        counts.negs += 1;
+                        let x = self.operand(x);
+                        quote!(-#x)
+                    }
+                    None => {
+                        counts.muls += 1;
+                        let (a, b) = (self.operand(a), self.operand(b));
+                        quote!(#a * #b)
+                    }
+                },
+                Node::Div(a, b) => {
+                    counts.divs += 1;
+                    let (a, b) = (self.operand(a), self.operand(b));
+                    quote!(#a / #b)
+                }
+                Node::Sqrt(a) => {
+                    counts.sqrts += 1;
+                    let a = self.operand(a);
+                    quote!(::linkage_runtime::Real::sqrt(#a))
+                }
+                Node::Sin(u) | Node::Cos(u) => {
+                    counts.transcendentals += 1;
+                    let sin = g.lookup(&Node::Sin(u)).filter(|i| needed.contains(i));
+                    let cos = g.lookup(&Node::Cos(u)).filter(|i| needed.contains(i));
+                    let arg = self.operand(u);
+                    match (sin, cos) {
+                        (Some(si), Some(ci)) => {
+                            done.insert(si);
+                            done.insert(ci);
+                            let (sn, cn) = (format_ident!("t{}", si.0), format_ident!("t{}", ci.0));
+                            statements.extend(quote! {
+                                let (#sn, #cn): (#s, #s) = ::linkage_runtime::Real::sin_cos(#arg);
+                            });
+                            continue;
+                        }
+                        (Some(_), None) => quote!(::linkage_runtime::Real::sin_cos(#arg).0),
+                        _ => quote!(::linkage_runtime::Real::sin_cos(#arg).1),
+                    }
+                }
+                Node::Atan2(y, x) => {
+                    counts.transcendentals += 1;
+                    let (y, x) = (self.operand(y), self.operand(x));
+                    quote!(::linkage_runtime::Real::atan2(#y, #x))
+                }
+                Node::Const(_) | Node::Var(_) => unreachable!("leaves are inlined"),
+            };
+            done.insert(id);
+            statements.extend(quote!(let #name: #s = #expr;));
+            for guard in self.guards.iter().filter(|gd| gd.value == id) {
+                let test = match guard.kind {
+                    GuardKind::Positive => quote!(::linkage_runtime::Real::re(#name) > 0.0),
+                    GuardKind::NonNegative => quote!(::linkage_runtime::Real::re(#name) >= 0.0),
+                };
+                let fail = (self.fail)(guard);
+                statements.extend(quote!(if !(#test) { #fail }));
+            }
+        }
+        let roots = self.roots.iter().map(|&r| self.operand(r)).collect();
+        Emitted {
+            statements,
+            used_vars,
+            roots,
+            counts,
+        }
+    }
+}

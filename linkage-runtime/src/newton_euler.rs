@@ -1,0 +1,701 @@
+//! Constrained Newton-Euler inverse dynamics, from the run-time [`Mechanism`] only.
+//!
+//! An independent second formulation of the motor torque: instead of the Lagrangian terms
+//! (`d11`, `c11`, `g`, `J`) that the generated code computes, it writes the free-body equations
+//! of every moving link,
+//!
+//! - `sum f = m a_c` (pin forces, gravity `-m g y`, the footplate force),
+//! - `sum (r - c) x f + tau_motor = I alpha` (moments about the link's centre of mass),
+//!
+//! with the kinematics from [`crate::chain::solve`], and solves them for the pin forces and the
+//! motor torque together. It also gives what the Lagrangian form does not: the bearing loads.
+//!
+//! Joints ("pins"): a point carried by two or more links joins them (the first link carrying it
+//! is pinned to each of the others); a ground point carried by a link pins that link to the
+//! ground. The motor acts between the ground and the driven link. For a one-degree-of-freedom
+//! linkage `3 links = 2 pins + 1`, so the system is square; massless links are fine (they are
+//! two-force members).
+
+use crate::chain::{self, ChainState};
+use crate::{LinkageError, Mechanism, PointKind};
+use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
+
+/// Reciprocal condition number (smallest over largest singular value of the dimensionless
+/// system) below which [`inverse_dynamics`] reports [`NewtonEulerError::Singular`]. At 1e-10
+/// the solution still carries about six correct digits.
+pub const SINGULAR_RCOND: f64 = 1e-10;
+
+/// Why the Newton-Euler system has no (unique) answer.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum NewtonEulerError {
+    /// The kinematics failed (the loop does not close, or a non-finite input).
+    #[error(transparent)]
+    Linkage(#[from] LinkageError),
+    /// The equations are (numerically) singular: a toggle position of a link that is not
+    /// driven, where the joint forces are not determined by the motion.
+    #[error(
+        "the Newton-Euler system is singular at q = {q} rad (reciprocal condition {rcond:.3e}): \
+         a toggle position of an undriven link"
+    )]
+    Singular { q: f64, rcond: f64 },
+    /// The mechanism's structure does not give a square system (it is not a one-degree-of-freedom
+    /// linkage of pinned rigid links with one driven link), or it is inconsistent.
+    #[error("mechanism {mechanism}: {reason}")]
+    Structure {
+        mechanism: &'static str,
+        reason: String,
+    },
+}
+
+/// What a pin joins `on_link` to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PinPartner {
+    /// The fixed frame.
+    Ground,
+    /// Another moving link (index into [`Mechanism::links`]).
+    Link(usize),
+}
+
+/// The load in one pin joint.
+///
+/// Sign convention: `force` is the force (N, world frame) that `from` exerts on `on_link`; by
+/// Newton's third law `on_link` exerts `-force` on `from`. For a pin between two links, `from`
+/// is the link listed first in [`Mechanism::links`] and `on_link` the later one; for a ground
+/// pin `from` is [`PinPartner::Ground`], so `force` is the ground's reaction on the link (the
+/// bearing load on the frame is `-force`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PinForce {
+    /// Index of the joint point in [`Mechanism::points`].
+    pub point: usize,
+    /// The joint point's name.
+    pub name: &'static str,
+    /// The link the force acts on.
+    pub on_link: usize,
+    /// The body exerting it.
+    pub from: PinPartner,
+    /// The force, N, world frame.
+    pub force: [f64; 2],
+}
+
+impl PinForce {
+    /// Magnitude of the bearing load, N.
+    pub fn magnitude(&self) -> f64 {
+        self.force[0].hypot(self.force[1])
+    }
+}
+
+/// The solution of the Newton-Euler equations at one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewtonEuler {
+    /// Motor torque on the driven link (counter-clockwise positive, reaction on the ground),
+    /// N m. It is the generalised force conjugate to `q`, so it equals the Lagrangian
+    /// `d11 qdd + c11 qd + g - J^T F`.
+    pub torque: f64,
+    /// Every pin's load, ordered by joint point and then by link.
+    pub pins: Vec<PinForce>,
+    /// Reciprocal condition number of the (dimensionless) system that was solved: near 0 close
+    /// to a toggle of an undriven link, of order 0.1 to 1 for a well-conditioned pose.
+    pub rcond: f64,
+}
+
+impl NewtonEuler {
+    /// The pins at the point called `name` in `mech`.
+    pub fn pins_at<'a>(
+        &'a self,
+        mech: &'a Mechanism,
+        name: &'a str,
+    ) -> impl Iterator<Item = &'a PinForce> + 'a {
+        let idx = mech.point_index(name);
+        self.pins.iter().filter(move |p| Some(p.point) == idx)
+    }
+}
+
+/// One joint before solving: where, on which link, from which partner.
+#[derive(Clone, Copy, Debug)]
+struct Pin {
+    point: usize,
+    on_link: usize,
+    from: PinPartner,
+}
+
+/// Motor torque and pin forces of `mech` at crank angle `q` (rad), speed `qd` (rad/s) and
+/// acceleration `qdd` (rad/s^2), with the force `force` (N, world frame) applied at the
+/// footplate point (on the first link that carries it).
+///
+/// # Errors
+/// [`NewtonEulerError::Linkage`] when the kinematics fail ([`LinkageError::NoClosure`],
+/// [`LinkageError::NonFinite`]), [`NewtonEulerError::Singular`] at a toggle of an undriven link,
+/// [`NewtonEulerError::Structure`] for a mechanism that does not give a square system.
+pub fn inverse_dynamics(
+    mech: &Mechanism,
+    q: f64,
+    qd: f64,
+    qdd: f64,
+    force: [f64; 2],
+) -> Result<NewtonEuler, NewtonEulerError> {
+    for (name, value) in [("force[0]", force[0]), ("force[1]", force[1])] {
+        if !value.is_finite() {
+            return Err(LinkageError::NonFinite { name, value }.into());
+        }
+    }
+    let state = chain::solve(mech, q, qd, qdd)?;
+    inverse_dynamics_at(mech, &state, force)
+}
+
+/// [`inverse_dynamics`] for an already solved kinematic state (for example one computed once and
+/// reused for several loads).
+///
+/// # Errors
+/// As [`inverse_dynamics`], except for the kinematic ones.
+pub fn inverse_dynamics_at(
+    mech: &Mechanism,
+    state: &ChainState,
+    force: [f64; 2],
+) -> Result<NewtonEuler, NewtonEulerError> {
+    let structure = |reason: String| NewtonEulerError::Structure {
+        mechanism: mech.name,
+        reason,
+    };
+    let nl = mech.links.len();
+    if state.points.len() != mech.points.len() || state.links.len() != nl {
+        return Err(structure(
+            "the kinematic state does not belong to this mechanism".into(),
+        ));
+    }
+    let driven: Vec<usize> = (0..nl).filter(|&l| mech.links[l].driven).collect();
+    let [crank] = driven[..] else {
+        return Err(structure(format!(
+            "{} driven links; exactly one is needed",
+            driven.len()
+        )));
+    };
+
+    // Joints.
+    let mut pins = Vec::new();
+    for (p, def) in mech.points.iter().enumerate() {
+        let carriers: Vec<usize> = (0..nl)
+            .filter(|&l| mech.links[l].points.contains(&p))
+            .collect();
+        if matches!(def.kind, PointKind::Ground { .. }) {
+            pins.extend(carriers.iter().map(|&l| Pin {
+                point: p,
+                on_link: l,
+                from: PinPartner::Ground,
+            }));
+        } else if let Some((&first, rest)) = carriers.split_first() {
+            pins.extend(rest.iter().map(|&l| Pin {
+                point: p,
+                on_link: l,
+                from: PinPartner::Link(first),
+            }));
+        }
+    }
+    let rows = 3 * nl;
+    let cols = 2 * pins.len() + 1;
+    if rows != cols {
+        return Err(structure(format!(
+            "{nl} links and {} pins give {rows} equations for {cols} unknowns; a \
+             one-degree-of-freedom linkage has 3 links = 2 pins + 1",
+            pins.len()
+        )));
+    }
+
+    // Where the footplate force acts.
+    let foot = mech.footplate;
+    let foot_link = (0..nl).find(|&l| mech.links[l].points.contains(&foot));
+    if foot_link.is_none()
+        && !matches!(
+            mech.points.get(foot).map(|p| &p.kind),
+            Some(PointKind::Ground { .. })
+        )
+    {
+        return Err(structure(format!(
+            "no link carries the footplate point {foot}"
+        )));
+    }
+
+    // Scale: moment rows are divided by a length `lc`, and the torque unknown is `tau / lc`,
+    // so every coefficient is dimensionless and of order one and the condition number means
+    // something.
+    let lc = mech
+        .links
+        .iter()
+        .flat_map(|l| l.local.iter().copied().chain(std::iter::once(l.com())))
+        .map(|r| r[0].hypot(r[1]))
+        .fold(0.0, f64::max);
+    let lc = if lc > 0.0 && lc.is_finite() { lc } else { 1.0 };
+
+    let mut a = DMatrix::<f64>::zeros(rows, cols);
+    let mut b = DVector::<f64>::zeros(rows);
+    let coms: Vec<_> = (0..nl).map(|l| state.com(mech, l)).collect();
+    let moment_arm =
+        |l: usize, p: [f64; 2]| [(p[0] - coms[l].pos[0]) / lc, (p[1] - coms[l].pos[1]) / lc];
+
+    for (k, pin) in pins.iter().enumerate() {
+        let at = state.points[pin.point].pos;
+        let mut put = |l: usize, sign: f64| {
+            let r = moment_arm(l, at);
+            a[(3 * l, 2 * k)] += sign;
+            a[(3 * l + 1, 2 * k + 1)] += sign;
+            // (r x f)_z = r_x f_y - r_y f_x
+            a[(3 * l + 2, 2 * k)] += -sign * r[1];
+            a[(3 * l + 2, 2 * k + 1)] += sign * r[0];
+        };
+        put(pin.on_link, 1.0);
+        if let PinPartner::Link(other) = pin.from {
+            put(other, -1.0);
+        }
+    }
+    a[(3 * crank + 2, cols - 1)] = 1.0;
+
+    for l in 0..nl {
+        let def = &mech.links[l];
+        let (m, inertia) = (def.mass(), def.inertia());
+        let c = coms[l];
+        b[3 * l] = m * c.acc[0];
+        b[3 * l + 1] = m * c.acc[1] + m * mech.gravity;
+        b[3 * l + 2] = inertia * state.links[l].alpha / lc;
+        if foot_link == Some(l) {
+            let r = moment_arm(l, state.points[foot].pos);
+            b[3 * l] -= force[0];
+            b[3 * l + 1] -= force[1];
+            b[3 * l + 2] -= r[0] * force[1] - r[1] * force[0];
+        }
+    }
+
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    let smin = svd.singular_values.min();
+    let rcond = if smax > 0.0 { smin / smax } else { 0.0 };
+    if rcond.is_nan() || rcond < SINGULAR_RCOND {
+        return Err(NewtonEulerError::Singular { q: state.q, rcond });
+    }
+    let x = svd
+        .solve(&b, 0.0)
+        .map_err(|e| structure(format!("SVD solve failed: {e}")))?;
+
+    Ok(NewtonEuler {
+        torque: x[cols - 1] * lc,
+        pins: pins
+            .iter()
+            .enumerate()
+            .map(|(k, pin)| PinForce {
+                point: pin.point,
+                name: mech.points[pin.point].name,
+                on_link: pin.on_link,
+                from: pin.from,
+                force: [x[2 * k], x[2 * k + 1]],
+            })
+            .collect(),
+        rcond,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::fixtures::{gait_trainer, pendulum};
+    use crate::chain::{solve, LinkState, PointState};
+    use crate::{LinkDef, MassElement, Side};
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
+
+    /// Finite-difference step and relative tolerance: central differences with h = 1e-5 have
+    /// truncation ~ h^2 |f'''| / 6 ~ 1e-10 and rounding ~ eps |f| / h ~ 1e-10 relative to the
+    /// size of the terms; 1e-6 leaves a wide margin while a wrong term (a missing Coriolis or
+    /// inertia contribution, a sign) is O(1) relative and fails.
+    const H: f64 = 1e-5;
+    const REL: f64 = 1e-6;
+
+    fn ne(m: &Mechanism, q: f64, qd: f64, qdd: f64, f: [f64; 2]) -> NewtonEuler {
+        inverse_dynamics(m, q, qd, qdd, f).unwrap()
+    }
+
+    fn pos(m: &Mechanism, q: f64, point: usize) -> [f64; 2] {
+        solve(m, q, 0.0, 0.0).unwrap().points[point].pos
+    }
+
+    fn potential(m: &Mechanism, q: f64) -> f64 {
+        solve(m, q, 0.0, 0.0).unwrap().potential_energy(m)
+    }
+
+    /// d11(q) = 2 T(q, qdot = 1), from the chain's (exact) velocities.
+    fn d11(m: &Mechanism, q: f64) -> f64 {
+        2.0 * solve(m, q, 1.0, 0.0).unwrap().kinetic_energy(m)
+    }
+
+    /// Footplate Jacobian by central differences of the footplate position.
+    fn jacobian(m: &Mechanism, q: f64) -> [f64; 2] {
+        let (p, n) = (pos(m, q + H, m.footplate), pos(m, q - H, m.footplate));
+        [(p[0] - n[0]) / (2.0 * H), (p[1] - n[1]) / (2.0 * H)]
+    }
+
+    fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+        a[0] * b[0] + a[1] * b[1]
+    }
+
+    /// Pendulum: tau = I_O qdd + m g |c| cos(q + beta) - J^T F exactly (beta the angle of the
+    /// COM in the link frame), and the ground pin carries m a_c - m g - F. No differences here,
+    /// so the tolerance is rounding only (1e-12 of the term sizes).
+    #[test]
+    fn pendulum_is_analytic() {
+        let (len, mass, com, ic) = (0.3, 2.0, [0.12, 0.04], 0.015);
+        let m = pendulum(len, mass, com, ic);
+        let rc = com[0].hypot(com[1]);
+        let beta = com[1].atan2(com[0]);
+        let io = ic + mass * rc * rc;
+        let g = m.gravity;
+        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(512));
+        runner
+            .run(
+                &(
+                    -PI..PI,
+                    -10.0..10.0f64,
+                    -50.0..50.0f64,
+                    -300.0..300.0f64,
+                    -300.0..300.0f64,
+                ),
+                |(q, qd, qdd, fx, fy)| {
+                    let f = [fx, fy];
+                    let r = ne(&m, q, qd, qdd, f);
+                    let (s, c) = q.sin_cos();
+                    let jt_f = len * (-s * fx + c * fy);
+                    let grav = mass * g * rc * (q + beta).cos();
+                    let want = io * qdd + grav - jt_f;
+                    let size = (io * qdd).abs() + grav.abs() + jt_f.abs() + 1e-3;
+                    prop_assert!(
+                        (r.torque - want).abs() <= 1e-12 * size,
+                        "{} vs {want}",
+                        r.torque
+                    );
+                    // Ground pin at O0.
+                    prop_assert_eq!(r.pins.len(), 1);
+                    let pin = r.pins[0];
+                    prop_assert_eq!(
+                        (pin.point, pin.on_link, pin.from),
+                        (0, 0, PinPartner::Ground)
+                    );
+                    let (sc, cc) = (q + beta).sin_cos();
+                    let ac = [
+                        rc * (-qdd * sc - qd * qd * cc),
+                        rc * (qdd * cc - qd * qd * sc),
+                    ];
+                    let want = [mass * ac[0] - fx, mass * ac[1] + mass * g - fy];
+                    let fsize = mass * (rc * (qdd.abs() + qd * qd) + g) + fx.abs() + fy.abs();
+                    for k in 0..2 {
+                        prop_assert!((pin.force[k] - want[k]).abs() <= 1e-12 * fsize);
+                    }
+                    Ok(())
+                },
+            )
+            .unwrap();
+    }
+
+    /// Dead-centre crank angles of the gait trainer: crank and coupler collinear,
+    /// cross(O1 - O0, O2 - O1) = 0, found by bisection on a sign change.
+    fn dead_centres(m: &Mechanism) -> Vec<f64> {
+        let f = |q: f64| {
+            let s = solve(m, q, 0.0, 0.0).unwrap();
+            let (o0, o1, o2) = (s.points[0].pos, s.points[1].pos, s.points[3].pos);
+            (o1[0] - o0[0]) * (o2[1] - o1[1]) - (o1[1] - o0[1]) * (o2[0] - o1[0])
+        };
+        let n = 720;
+        let mut out = Vec::new();
+        for i in 0..n {
+            let (mut a, mut b) = (
+                -PI + 2.0 * PI * i as f64 / n as f64,
+                -PI + 2.0 * PI * (i + 1) as f64 / n as f64,
+            );
+            if f(a) * f(b) > 0.0 {
+                continue;
+            }
+            for _ in 0..200 {
+                let c = 0.5 * (a + b);
+                if f(a) * f(c) <= 0.0 {
+                    b = c;
+                } else {
+                    a = c;
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        out
+    }
+
+    /// The Lagrangian torque from central differences of the chain's energies and positions:
+    /// d11 qdd + d11' qd^2 / 2 + dP/dq - J^T F. Returns (torque, sum of |terms|).
+    fn lagrange(m: &Mechanism, q: f64, qd: f64, qdd: f64, f: [f64; 2]) -> (f64, f64) {
+        let d = d11(m, q);
+        let dd = (d11(m, q + H) - d11(m, q - H)) / (2.0 * H);
+        let g = (potential(m, q + H) - potential(m, q - H)) / (2.0 * H);
+        let jf = dot(jacobian(m, q), f);
+        let terms = [d * qdd, 0.5 * dd * qd * qd, g, -jf];
+        (terms.iter().sum(), terms.iter().map(|t| t.abs()).sum())
+    }
+
+    #[test]
+    fn dead_centres_are_not_singular() {
+        let m = gait_trainer();
+        let dc = dead_centres(&m);
+        assert_eq!(dc.len(), 2, "{dc:?}");
+        for &q in &dc {
+            let f = [0.0, -300.0];
+            let r = ne(&m, q, 3.5, -20.0, f);
+            assert!(r.rcond > 1e-3, "rcond {} at q = {q}", r.rcond);
+            let (want, size) = lagrange(&m, q, 3.5, -20.0, f);
+            assert!(
+                (r.torque - want).abs() <= REL * size,
+                "{} vs {want}",
+                r.torque
+            );
+        }
+    }
+
+    #[test]
+    fn rocker_toggle_is_singular() {
+        // Crank 1 m, O4 at (3, 0), coupler and rocker 1 m: at q = 0 the dyad O1-O2-O4 is
+        // stretched straight, a toggle of the (undriven) coupler and rocker.
+        let mut m = gait_trainer();
+        m.points[1].kind = PointKind::Crank {
+            pivot: 0,
+            length: 1.0,
+        };
+        m.points[2].kind = PointKind::Ground { at: [3.0, 0.0] };
+        m.points[3].kind = PointKind::Dyad {
+            a: 1,
+            length_a: 1.0,
+            b: 2,
+            length_b: 1.0,
+            side: Side::Right,
+        };
+        m.links[0].local[1] = [1.0, 0.0];
+        m.links[1].local[1] = [1.0, 0.0];
+        m.links[2].local[1] = [1.0, 0.0];
+        // The kinematics refuse it (the velocity is undefined there) ...
+        let e = inverse_dynamics(&m, 0.0, 0.0, 0.0, [0.0, 0.0]).unwrap_err();
+        assert!(
+            matches!(e, NewtonEulerError::Linkage(LinkageError::NoClosure { .. })),
+            "{e}"
+        );
+        // ... and so does Newton-Euler given the pose at rest.
+        let o3 = m.links[1].local[2];
+        let at = |p: [f64; 2]| PointState {
+            pos: p,
+            ..PointState::default()
+        };
+        let still = |angle: f64| LinkState {
+            angle,
+            ..LinkState::default()
+        };
+        let state = ChainState {
+            q: 0.0,
+            qd: 0.0,
+            qdd: 0.0,
+            points: vec![
+                at([0.0, 0.0]),
+                at([1.0, 0.0]),
+                at([3.0, 0.0]),
+                at([2.0, 0.0]),
+                at([1.0 + o3[0], o3[1]]),
+            ],
+            links: vec![still(0.0), still(0.0), still(PI)],
+        };
+        let e = inverse_dynamics_at(&m, &state, [0.0, -300.0]).unwrap_err();
+        assert!(
+            matches!(e, NewtonEulerError::Singular { rcond, .. } if rcond < 1e-14),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn structure_and_input_errors() {
+        let m = gait_trainer();
+        let e = inverse_dynamics(&m, 0.0, 0.0, 0.0, [f64::NAN, 0.0]).unwrap_err();
+        assert!(matches!(
+            e,
+            NewtonEulerError::Linkage(LinkageError::NonFinite { .. })
+        ));
+        // Without the rocker the coupler dangles: 2 links, 2 pins, 6 equations, 5 unknowns.
+        let mut loose = gait_trainer();
+        loose.links.pop();
+        let e = inverse_dynamics(&loose, 0.0, 0.0, 0.0, [0.0, 0.0]).unwrap_err();
+        assert!(matches!(e, NewtonEulerError::Structure { .. }), "{e}");
+        let mut undriven = gait_trainer();
+        undriven.links[0].driven = false;
+        let e = inverse_dynamics(&undriven, 0.0, 0.0, 0.0, [0.0, 0.0]).unwrap_err();
+        assert!(matches!(e, NewtonEulerError::Structure { .. }), "{e}");
+    }
+
+    #[test]
+    fn pins_of_the_four_bar() {
+        let m = gait_trainer();
+        let r = ne(&m, 0.4, 2.0, 1.0, [10.0, -300.0]);
+        let got: Vec<_> = r.pins.iter().map(|p| (p.name, p.on_link, p.from)).collect();
+        assert_eq!(
+            got,
+            [
+                ("O0", 0, PinPartner::Ground),
+                ("O1", 1, PinPartner::Link(0)),
+                ("O4", 2, PinPartner::Ground),
+                ("O2", 2, PinPartner::Link(1)),
+            ]
+        );
+        assert_eq!(r.pins_at(&m, "O2").count(), 1);
+        assert!(r.pins.iter().all(|p| p.magnitude() > 1.0));
+    }
+
+    /// Massless links are two-force members: with a massless rocker the pin force at O2 on it
+    /// lies along O4 -> O2, and the ground pin at O4 is its opposite.
+    #[test]
+    fn massless_rocker_is_a_two_force_member() {
+        let mut m = gait_trainer();
+        m.links[2].masses.clear();
+        for &(q, qd, qdd) in &[(0.0, 0.0, 0.0), (1.0, 3.0, -10.0), (-2.5, -6.0, 40.0)] {
+            let s = solve(&m, q, qd, qdd).unwrap();
+            let r = ne(&m, q, qd, qdd, [20.0, -300.0]);
+            let d = [
+                s.points[3].pos[0] - s.points[2].pos[0],
+                s.points[3].pos[1] - s.points[2].pos[1],
+            ];
+            let f2 = r.pins_at(&m, "O2").next().unwrap().force;
+            let f4 = r.pins_at(&m, "O4").next().unwrap().force;
+            let fm = f2[0].hypot(f2[1]);
+            assert!(fm > 1.0);
+            let sin = (d[0] * f2[1] - d[1] * f2[0]) / (fm * d[0].hypot(d[1]));
+            assert!(sin.abs() < 1e-12, "sin {sin}");
+            assert!((f2[0] + f4[0]).abs() < 1e-9 * fm && (f2[1] + f4[1]).abs() < 1e-9 * fm);
+        }
+        // An all-massless linkage without load needs no torque and loads no pin.
+        let mut light = gait_trainer();
+        for l in &mut light.links {
+            l.masses.clear();
+        }
+        let r = ne(&light, 0.7, 4.0, 9.0, [0.0, 0.0]);
+        assert!(r.torque.abs() < 1e-12);
+        assert!(r.pins.iter().all(|p| p.magnitude() < 1e-10));
+    }
+
+    /// The coupler's two mass elements (bar and footplate arm) give the same torque and pin
+    /// loads as one element with the combined mass, COM and inertia (parallel-axis theorem).
+    #[test]
+    fn split_mass_elements_equal_combined() {
+        let m = gait_trainer();
+        let mut merged = gait_trainer();
+        let c = &m.links[1];
+        merged.links[1] = LinkDef {
+            masses: vec![MassElement {
+                mass: c.mass(),
+                com: c.com(),
+                inertia: c.inertia(),
+            }],
+            ..c.clone()
+        };
+        let (a, b) = (
+            ne(&m, 1.3, 5.0, 7.0, [30.0, -200.0]),
+            ne(&merged, 1.3, 5.0, 7.0, [30.0, -200.0]),
+        );
+        assert!((a.torque - b.torque).abs() < 1e-12 * a.torque.abs());
+        for (p, q) in a.pins.iter().zip(&b.pins) {
+            assert!((p.force[0] - q.force[0]).abs() + (p.force[1] - q.force[1]).abs() < 1e-9);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// At rest without load the torque holds gravity: tau = dP/dq.
+        #[test]
+        fn static_torque_is_gravity_gradient(q in -PI..PI) {
+            let m = gait_trainer();
+            let r = ne(&m, q, 0.0, 0.0, [0.0, 0.0]);
+            let want = (potential(&m, q + H) - potential(&m, q - H)) / (2.0 * H);
+            // Scale: crank-mass-free gravity torques here are ~5-20 N m.
+            prop_assert!((r.torque - want).abs() <= REL * (want.abs() + 1.0),
+                "{} vs {want}", r.torque);
+        }
+
+        /// Virtual work, no gravity, at rest: tau = -J^T F.
+        #[test]
+        fn static_load_is_virtual_work(q in -PI..PI, fx in -500.0..500.0f64, fy in -500.0..500.0f64) {
+            let mut m = gait_trainer();
+            m.gravity = 0.0;
+            let r = ne(&m, q, 0.0, 0.0, [fx, fy]);
+            let want = -dot(jacobian(&m, q), [fx, fy]);
+            prop_assert!((r.torque - want).abs() <= REL * (want.abs() + 0.3 * (fx.abs() + fy.abs())),
+                "{} vs {want}", r.torque);
+        }
+
+        /// The full Lagrangian torque from differences of the chain's energies.
+        #[test]
+        fn matches_lagrange_form(
+            q in -PI..PI, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            fx in -500.0..500.0f64, fy in -500.0..500.0f64,
+        ) {
+            let m = gait_trainer();
+            let r = ne(&m, q, qd, qdd, [fx, fy]);
+            let (want, size) = lagrange(&m, q, qd, qdd, [fx, fy]);
+            prop_assert!((r.torque - want).abs() <= REL * (size + 1e-3), "{} vs {want}", r.torque);
+        }
+
+        /// Power balance along q(t) = q + qd t + qdd t^2 / 2:
+        /// tau qd + F.v_foot = dT/dt + dV/dt, time derivatives by central differences.
+        #[test]
+        fn power_balance(
+            q in -PI..PI, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            fx in -500.0..500.0f64, fy in -500.0..500.0f64,
+        ) {
+            let m = gait_trainer();
+            let f = [fx, fy];
+            let at = |t: f64| solve(&m, q + qd * t + 0.5 * qdd * t * t, qd + qdd * t, qdd).unwrap();
+            let (s, sp, sm) = (at(0.0), at(H), at(-H));
+            let r = inverse_dynamics_at(&m, &s, f).unwrap();
+            let motor = r.torque * qd;
+            let load = dot(f, s.points[m.footplate].vel);
+            let dt = (sp.kinetic_energy(&m) - sm.kinetic_energy(&m)) / (2.0 * H);
+            let dv = (sp.potential_energy(&m) - sm.potential_energy(&m)) / (2.0 * H);
+            let size = motor.abs() + load.abs() + dt.abs() + dv.abs() + 1e-3;
+            prop_assert!((motor + load - dt - dv).abs() <= REL * size,
+                "{motor} + {load} vs {dt} + {dv}");
+        }
+
+        /// Whole-mechanism balance (checks the pin signs between links: internal pins must
+        /// cancel): ground pins + gravity + F + motor reaction balance sum m a_c, and moments
+        /// about the origin balance sum (I alpha + c x m a_c).
+        #[test]
+        fn ground_reactions_balance_the_whole(
+            q in -PI..PI, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            fx in -500.0..500.0f64, fy in -500.0..500.0f64,
+        ) {
+            let m = gait_trainer();
+            let s = solve(&m, q, qd, qdd).unwrap();
+            let r = inverse_dynamics_at(&m, &s, [fx, fy]).unwrap();
+            let (mut fsum, mut msum) = ([fx, fy - 0.0], 0.0);
+            let foot = s.points[m.footplate].pos;
+            msum += foot[0] * fy - foot[1] * fx + r.torque;
+            let (mut want_f, mut want_m) = ([0.0, 0.0], 0.0);
+            let mut size = fx.abs() + fy.abs();
+            for (l, def) in m.links.iter().enumerate() {
+                let c = s.com(&m, l);
+                let mass = def.mass();
+                fsum[1] -= mass * m.gravity;
+                msum -= c.pos[0] * mass * m.gravity;
+                want_f[0] += mass * c.acc[0];
+                want_f[1] += mass * c.acc[1];
+                want_m += def.inertia() * s.links[l].alpha
+                    + mass * (c.pos[0] * c.acc[1] - c.pos[1] * c.acc[0]);
+                size += mass * (m.gravity + c.acc[0].abs() + c.acc[1].abs());
+            }
+            for p in r.pins.iter().filter(|p| p.from == PinPartner::Ground) {
+                let at = s.points[p.point].pos;
+                fsum[0] += p.force[0];
+                fsum[1] += p.force[1];
+                msum += at[0] * p.force[1] - at[1] * p.force[0];
+            }
+            for k in 0..2 {
+                prop_assert!((fsum[k] - want_f[k]).abs() <= 1e-9 * size);
+            }
+            prop_assert!((msum - want_m).abs() <= 1e-9 * size);
+        }
+    }
+}
