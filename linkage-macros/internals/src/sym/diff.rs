@@ -43,6 +43,16 @@ impl Differentiator {
                 let r = g.mul(a, db);
                 g.add(l, r)
             }
+            // d(c/b) = -(c/b)^2 db / c for a constant c: no new division, so reciprocals
+            // differentiate into multiplications.
+            Node::Div(a, b) if g.as_const(a).is_some() => {
+                let c = g.as_const(a).expect("matched a constant");
+                let db = self.diff(g, b);
+                let r2 = g.square(id);
+                let t = g.mul(r2, db);
+                let k = g.constant(-1.0 / c);
+                g.mul(k, t)
+            }
             // d(a/b) = (da - (a/b) db) / b, reusing the quotient node.
             Node::Div(a, b) => {
                 let (da, db) = (self.diff(g, a), self.diff(g, b));
@@ -50,10 +60,13 @@ impl Differentiator {
                 let n = g.sub(da, t);
                 g.div(n, b)
             }
-            // d sqrt(u) = du / (2 sqrt(u)), reusing the root.
+            // d sqrt(u) = du (1 / sqrt(u)) / 2: one reciprocal of the root, shared by every
+            // derivative of it (and differentiated in turn without division).
             Node::Sqrt(u) => {
                 let du = self.diff(g, u);
-                let q = g.div(du, id);
+                let one = g.one();
+                let r = g.div(one, id);
+                let q = g.mul(du, r);
                 let half = g.constant(0.5);
                 g.mul(half, q)
             }

@@ -146,6 +146,9 @@ impl Graph {
             let c = self.constant(ca + cb);
             return self.mul(c, xa);
         }
+        if ca == cb && self.is_pythagorean(xa, xb) {
+            return self.constant(ca);
+        }
         // Constant + (constant + x) folds the two constants.
         for (k, other) in [(a, b), (b, a)] {
             if let (Some(c1), Node::Add(p, r)) = (self.as_const(k), self.node(other)) {
@@ -258,6 +261,20 @@ impl Graph {
         }
     }
 
+    /// Whether `{a, b}` is `{cos(u)^2, sin(u)^2}` for one `u`.
+    fn is_pythagorean(&self, a: Id, b: Id) -> bool {
+        let square_of = |id: Id| match self.node(id) {
+            Node::Mul(x, y) if x == y => Some(self.node(x)),
+            _ => None,
+        };
+        match (square_of(a), square_of(b)) {
+            (Some(Node::Cos(u)), Some(Node::Sin(v))) | (Some(Node::Sin(u)), Some(Node::Cos(v))) => {
+                u == v
+            }
+            _ => false,
+        }
+    }
+
     /// Canonical operand order for commutative nodes: constants first, then by id.
     fn order(&self, a: Id, b: Id) -> (Id, Id) {
         let key = |id: Id| (self.as_const(id).is_none(), id);
@@ -327,5 +344,24 @@ mod tests {
         let n1 = g.neg(x);
         let n2 = g.neg(n1);
         assert_eq!(n2, x);
+    }
+
+    #[test]
+    fn sine_squared_plus_cosine_squared_is_one() {
+        let mut g = Graph::new();
+        let x = g.var("x");
+        let (s, c) = (g.sin(x), g.cos(x));
+        let (s2, c2) = (g.square(s), g.square(c));
+        let three = g.constant(3.0);
+        let (a, b) = (g.mul(three, s2), g.mul(three, c2));
+        let sum = g.add(a, b);
+        assert_eq!(g.as_const(sum), Some(3.0));
+        // Different coefficients or arguments do not simplify.
+        let y = g.var("y");
+        let cy = g.cos(y);
+        let cy2 = g.square(cy);
+        let (p, r) = (g.add(s2, cy2), g.add(a, c2));
+        assert_eq!(g.as_const(p), None);
+        assert_eq!(g.as_const(r), None);
     }
 }
