@@ -7,7 +7,7 @@
 //! give a second, structurally different route to the motor torque that can be tested against
 //! the generated Lagrangian terms.
 //!
-//! Conventions (as in [`crate::mechanism`]): world frame, SI units, angles counter-clockwise from
+//! Conventions (as in [`Mechanism`]): world frame, SI units, angles counter-clockwise from
 //! +x; a link's frame has its origin at `points[0]` and its x axis towards `points[1]`.
 
 use crate::{LinkageError, Mechanism, PointKind, Side};

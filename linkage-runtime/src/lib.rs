@@ -5,13 +5,19 @@
 //! - [`Mechanism`]: the structure and mass properties of a model at run time.
 //! - [`chain`]: numeric kinematics of a [`Mechanism`]; [`newton_euler`]: constrained
 //!   Newton-Euler inverse dynamics on it (torque and bearing loads), independent of generated code.
+//! - [`trajectory`]: crank reference motions (polynomial segments, the E2 wrist-arc plan to a
+//!   dead centre, full revolutions) and the dead-centre angles; [`control`]: PD, PD + gravity,
+//!   computed-torque and impedance controllers; [`mod@simulate`]: sampled-data forward simulation.
 
 mod linkage;
 mod mechanism;
 mod real;
 
 pub mod chain;
+pub mod control;
 pub mod newton_euler;
+pub mod simulate;
+pub mod trajectory;
 
 pub use linkage::{IkSolution, Linkage, LinkageError, Model, OpCounts, Pose, Terms};
 pub use mechanism::{LinkDef, MassElement, Mechanism, PointDef, PointKind, Side};
@@ -19,6 +25,19 @@ pub use real::Real;
 
 pub use chain::{ChainState, LinkState, PointState};
 pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
+
+pub use control::{
+    ComputedTorque, ControlError, Controller, EncoderFeedback, Impedance, Pd, PdGravity, ZeroTorque,
+};
+pub use simulate::{
+    simulate, ConstantForce, ExternalForce, LogSample, NoForce, SimConfig, SimulationError,
+    WithFootMass,
+};
+pub use trajectory::{
+    dead_centres, Constant, DeadCentreKind, DeadCentres, Direction, FourBar, Hold, JointSample,
+    PolySegment, Revolutions, Trajectory, TrajectoryError, WristArcPlan, WristSample,
+    DEFAULT_CYCLE_TIME,
+};
 
 /// Re-exported so generated code and tests name one version of the dual numbers.
 pub use num_dual;

@@ -383,8 +383,8 @@ mod tests {
                     ];
                     let want = [mass * ac[0] - fx, mass * ac[1] + mass * g - fy];
                     let fsize = mass * (rc * (qdd.abs() + qd * qd) + g) + fx.abs() + fy.abs();
-                    for k in 0..2 {
-                        prop_assert!((pin.force[k] - want[k]).abs() <= 1e-12 * fsize);
+                    for (got, want) in pin.force.iter().zip(want) {
+                        prop_assert!((got - want).abs() <= 1e-12 * fsize, "{got} vs {want}");
                     }
                     Ok(())
                 },

@@ -6,6 +6,8 @@
 use linkage_macros::linkage;
 use linkage_runtime::Model;
 
+pub mod cli;
+
 linkage! {
     /// The crank-rocker that carries the footplate of the gait trainer (SPEC section 2).
     pub GaitTrainer {

@@ -39,10 +39,7 @@ fn wrap(a: f64) -> f64 {
 fn kinetic_from_poses<L: Linkage>(m: &L, mech: &Mechanism, q: f64, qd: f64) -> f64 {
     // A time step that moves the crank by H, whatever the speed.
     let dt = H / qd.abs();
-    let (a, b) = (
-        m.pose(q - qd * dt).unwrap(),
-        m.pose(q + qd * dt).unwrap(),
-    );
+    let (a, b) = (m.pose(q - qd * dt).unwrap(), m.pose(q + qd * dt).unwrap());
     let mut t = 0.0;
     let mut e = 0;
     for (k, link) in mech.links.iter().enumerate() {
@@ -65,7 +62,9 @@ fn check_state<L: Linkage>(m: &L, q: f64, qd: f64) -> Result<(), String> {
         if close(a, b, scale) {
             Ok(())
         } else {
-            Err(format!("{what}: generated {a}, numerical {b} at q = {q}, qd = {qd}"))
+            Err(format!(
+                "{what}: generated {a}, numerical {b} at q = {q}, qd = {qd}"
+            ))
         }
     };
     let d11 = |q: f64| m.d11(q).unwrap();
@@ -73,10 +72,25 @@ fn check_state<L: Linkage>(m: &L, q: f64, qd: f64) -> Result<(), String> {
     let foot = |i: usize| move |q: f64| m.footplate(q).unwrap()[i];
     let jac = |i: usize| move |q: f64| m.jacobian(q).unwrap()[i];
     let inertia_scale = t.d11.abs();
-    ok("kinetic energy", t.kinetic, kinetic_from_poses(m, &mech, q, qd), inertia_scale * qd * qd)?;
-    ok("d11 (from kinetic)", t.d11, 2.0 * kinetic_from_poses(m, &mech, q, 1.0), inertia_scale)?;
+    ok(
+        "kinetic energy",
+        t.kinetic,
+        kinetic_from_poses(m, &mech, q, qd),
+        inertia_scale * qd * qd,
+    )?;
+    ok(
+        "d11 (from kinetic)",
+        t.d11,
+        2.0 * kinetic_from_poses(m, &mech, q, 1.0),
+        inertia_scale,
+    )?;
     ok("dd11", t.dd11, central(d11, q), inertia_scale)?;
-    ok("c11", t.c11, 0.5 * central(d11, q) * qd, inertia_scale * qd.abs())?;
+    ok(
+        "c11",
+        t.c11,
+        0.5 * central(d11, q) * qd,
+        inertia_scale * qd.abs(),
+    )?;
     ok("g", t.g, central(pot, q), t.potential.abs() + 1.0)?;
     for i in 0..2 {
         ok("J", t.jacobian[i], central(foot(i), q), 1.0)?;
@@ -87,7 +101,12 @@ fn check_state<L: Linkage>(m: &L, q: f64, qd: f64) -> Result<(), String> {
     // floating-point reassociation allows.
     ok("d11 (separate)", t.d11, m.d11(q).unwrap(), 0.0)?;
     ok("g (separate)", t.g, m.gravity(q).unwrap(), 1.0)?;
-    ok("c11 (separate)", t.c11, m.c11(q, qd).unwrap(), inertia_scale * qd.abs())?;
+    ok(
+        "c11 (separate)",
+        t.c11,
+        m.c11(q, qd).unwrap(),
+        inertia_scale * qd.abs(),
+    )?;
     Ok(())
 }
 
@@ -271,7 +290,11 @@ proptest! {
     fn random_geometries_match_finite_differences(
         m in random_gait_trainer(), q in any_q(), qd in any_qd(),
     ) {
-        prop_assume!(m.pose(q - 1e-3).is_ok() && m.pose(q + 1e-3).is_ok());
+        // Random geometries need not be Grashof: stay 0.05 rad away from where the loop stops
+        // closing. Near such a limit at distance delta the terms grow like delta^(-1/2) and
+        // their derivatives like delta^(-n-1/2), so central differences lose accuracy as
+        // (H / delta)^2; at delta >= 0.05 that is below 1e-7, inside the tolerance.
+        prop_assume!(m.pose(q - 0.05).is_ok() && m.pose(q + 0.05).is_ok());
         if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
         if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
         prop_assert!(closure_residual(&m, q) < 1e-12);
@@ -285,8 +308,16 @@ fn parametric_model_at_defaults_is_the_gait_trainer() {
     for i in 0..360 {
         let q = (i as f64).to_radians();
         let (ta, tb) = (a.terms(q, 1.3).unwrap(), b.terms(q, 1.3).unwrap());
-        for (x, y) in [(ta.d11, tb.d11), (ta.g, tb.g), (ta.dd11, tb.dd11), (ta.jacobian[1], tb.jacobian[1])] {
-            assert!((x - y).abs() <= 1e-12 * (x.abs() + 1.0), "{x} vs {y} at q = {q}");
+        for (x, y) in [
+            (ta.d11, tb.d11),
+            (ta.g, tb.g),
+            (ta.dd11, tb.dd11),
+            (ta.jacobian[1], tb.jacobian[1]),
+        ] {
+            assert!(
+                (x - y).abs() <= 1e-12 * (x.abs() + 1.0),
+                "{x} vs {y} at q = {q}"
+            );
         }
     }
 }
@@ -298,7 +329,17 @@ fn f32_code_tracks_f64_code() {
         let q = (i as f64 * 5.0).to_radians();
         let (a, b) = (m.terms(q, 2.0).unwrap(), m.terms(q as f32, 2.0f32).unwrap());
         // f32 has 24-bit mantissas; a few hundred operations keep ~1e-5 relative.
-        assert!((a.d11 - b.d11 as f64).abs() < 1e-5 * a.d11.abs(), "{} vs {}", a.d11, b.d11);
-        assert!((a.g - b.g as f64).abs() < 1e-4 * (a.g.abs() + 1.0), "{} vs {}", a.g, b.g);
+        assert!(
+            (a.d11 - b.d11 as f64).abs() < 1e-5 * a.d11.abs(),
+            "{} vs {}",
+            a.d11,
+            b.d11
+        );
+        assert!(
+            (a.g - b.g as f64).abs() < 1e-4 * (a.g.abs() + 1.0),
+            "{} vs {}",
+            a.g,
+            b.g
+        );
     }
 }

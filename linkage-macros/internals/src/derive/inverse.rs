@@ -1,7 +1,11 @@
 //! Inverse kinematics of the wrist: the two crank angles that put the wrist at a given point.
 
-use super::kinematics::dyad_offsets;
-use super::{Guard, Inputs};
+use super::kinematics::{dyad_offsets, Circle};
+use super::{Guard, GuardKind, Inputs};
+
+/// How far (m) a wrist point may be from its arc and still be accepted (and projected onto
+/// it): typed-in coordinates with 0.1 mm resolution.
+pub const ARC_TOLERANCE: f64 = 1e-4;
 use crate::model::{Model, Side};
 use crate::sym::{Graph, Id};
 
@@ -11,11 +15,10 @@ use crate::sym::{Graph, Id};
 /// coupler length); its two solutions, on the left and right of the directed line
 /// pivot -> wrist, give the two crank angles.
 pub struct WristIk {
+    /// The wrist point projected onto its arc.
     pub wrist: [Id; 2],
     /// Crank angle on the left and on the right of pivot -> wrist.
     pub q: [Id; 2],
-    /// `|wrist - other centre|^2` and the squared radius of the wrist's arc about it.
-    pub arc: (Id, Id),
     pub guards: Vec<Guard>,
 }
 
@@ -34,27 +37,51 @@ impl WristIk {
         let l1 = inputs.value(g, w.crank_length);
         let l2 = inputs.value(g, w.coupler_length);
         let l4 = inputs.value(g, w.other_length);
-        let wrist = [x, y];
-        let mut guards = Vec::new();
+        // A point within the arc tolerance is projected onto the arc first, so that the
+        // returned angles put the wrist exactly on it.
+        let (dx, dy) = (g.sub(x, other[0]), g.sub(y, other[1]));
+        let dist2 = {
+            let (dx2, dy2) = (g.square(dx), g.square(dy));
+            g.add(dx2, dy2)
+        };
+        let dist = g.sqrt(dist2);
+        let mut guards = vec![Guard {
+            value: dist,
+            kind: GuardKind::Near {
+                target: l4,
+                tolerance: ARC_TOLERANCE,
+            },
+            point: model.points[w.point].name.to_string(),
+            reason: "is not on its arc",
+        }];
+        let k = g.div(l4, dist);
+        let wrist = {
+            let (px, py) = (g.mul(k, dx), g.mul(k, dy));
+            [g.add(other[0], px), g.add(other[1], py)]
+        };
         let name = model.points[w.point].name.to_string();
         let mut side_q = |side: Side, guards: &mut Vec<Guard>| {
-            let (from_pivot, _) = dyad_offsets(g, pivot, l1, wrist, l2, side, &name, guards);
+            let (from_pivot, _) = dyad_offsets(
+                g,
+                Circle {
+                    centre: pivot,
+                    radius: l1,
+                },
+                Circle {
+                    centre: wrist,
+                    radius: l2,
+                },
+                side,
+                &name,
+                guards,
+            );
             g.atan2(from_pivot[1], from_pivot[0])
         };
         // Both sides share the same guarded nodes: record the guards once.
-        let q = [side_q(Side::Left, &mut guards), side_q(Side::Right, &mut Vec::new())];
-        let arc = {
-            let dx = g.sub(x, other[0]);
-            let dy = g.sub(y, other[1]);
-            let dx2 = g.square(dx);
-            let dy2 = g.square(dy);
-            (g.add(dx2, dy2), g.square(l4))
-        };
-        WristIk {
-            wrist,
-            q,
-            arc,
-            guards,
-        }
+        let q = [
+            side_q(Side::Left, &mut guards),
+            side_q(Side::Right, &mut Vec::new()),
+        ];
+        WristIk { wrist, q, guards }
     }
 }

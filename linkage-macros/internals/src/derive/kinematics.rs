@@ -68,19 +68,26 @@ pub fn to_world(g: &mut Graph, origin: [Id; 2], axis: [Id; 2], local: [Id; 2]) -
     add2(g, origin, offset)
 }
 
-/// The intersection offset of circle(a, la) and circle(b, lb) from `a`, on `side` of `a -> b`:
-/// `alpha e + sigma beta perp(e)`, `e = b - a`. Returns the offset from `a` and from `b`.
+/// A circle of a dyad: a centre and a radius.
+#[derive(Clone, Copy, Debug)]
+pub struct Circle {
+    pub centre: [Id; 2],
+    pub radius: Id,
+}
+
+/// The intersection offset of circles `a` and `b` from `a`'s centre, on `side` of the line
+/// between the centres: `alpha e + sigma beta perp(e)`, `e = b - a`. Returns the offset from
+/// each centre; records the guards that name `point` when the circles do not meet.
 pub fn dyad_offsets(
     g: &mut Graph,
-    a: [Id; 2],
-    la: Id,
-    b: [Id; 2],
-    lb: Id,
+    a: Circle,
+    b: Circle,
     side: Side,
     point: &str,
     guards: &mut Vec<Guard>,
 ) -> ([Id; 2], [Id; 2]) {
-    let e = sub2(g, b, a);
+    let (la, lb) = (a.radius, b.radius);
+    let e = sub2(g, b.centre, a.centre);
     let d2 = dot(g, e, e);
     guards.push(Guard {
         value: d2,
@@ -167,8 +174,20 @@ impl Kinematics {
                 } => {
                     let (la, lb) = (inputs.value(g, length_a), inputs.value(g, length_b));
                     let name = point.name.to_string();
-                    let (from_a, from_b) =
-                        dyad_offsets(g, points[a], la, points[b], lb, side, &name, &mut guards);
+                    let (from_a, from_b) = dyad_offsets(
+                        g,
+                        Circle {
+                            centre: points[a],
+                            radius: la,
+                        },
+                        Circle {
+                            centre: points[b],
+                            radius: lb,
+                        },
+                        side,
+                        &name,
+                        &mut guards,
+                    );
                     for (centre, offset, len) in [(a, from_a, la), (b, from_b, lb)] {
                         let k = link_of(centre, i);
                         let inv = {
@@ -219,7 +238,8 @@ impl Kinematics {
                     let off = scale2(g, dist, [x, y]);
                     let here = add2(g, lf, off);
                     local[link][spot(i)] = here;
-                    let frame = frames[link].expect("a link's frame exists before its rigid points");
+                    let frame =
+                        frames[link].expect("a link's frame exists before its rigid points");
                     to_world(g, points[frame.origin], frame.axis, here)
                 }
             };

@@ -11,18 +11,20 @@ mod kinematics;
 
 pub use dynamics::Dynamics;
 pub use inverse::WristIk;
-pub use kinematics::{Frame, Kinematics};
+pub use kinematics::{Circle, Frame, Kinematics};
 
 use crate::model::{Model, Value};
 use crate::sym::{Graph, Id};
 
 /// Which condition a run-time guard checks before a division or square root.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GuardKind {
     /// `value > 0`: the circle centres of a dyad coincide otherwise.
     Positive,
     /// `value >= 0`: the circles of a dyad do not meet otherwise.
     NonNegative,
+    /// `|value - target| <= tolerance`.
+    Near { target: Id, tolerance: f64 },
 }
 
 /// A condition the generated code checks, returning an error naming `point` when it fails.

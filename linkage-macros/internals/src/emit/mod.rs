@@ -5,13 +5,13 @@
 
 pub mod straight;
 
-use crate::derive::{Dynamics, Guard, Kinematics, WristIk};
+use crate::derive::{Dynamics, Guard, GuardKind, Kinematics, WristIk};
 use crate::model::{Model, PointKind, Side, Value};
 use crate::parse::ModelAst;
 use crate::sym::{Graph, Id, VarId};
-use std::collections::HashSet;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+use std::collections::HashSet;
 use straight::{Body, Emitted, OpCounts};
 
 /// The struct, its `Default` and its `Linkage` implementation.
@@ -88,6 +88,16 @@ fn definition(model: &Model) -> TokenStream {
     }
 }
 
+/// One generated method of the state.
+struct Method<'a> {
+    name: &'a str,
+    doc: &'a str,
+    /// Whether it takes `qd` besides `q`.
+    with_qd: bool,
+    roots: &'a [Id],
+    ret: TokenStream,
+}
+
 /// The three derivations a model needs, and the names their variables get in code.
 struct Generated {
     dyn_graph: Graph,
@@ -144,7 +154,7 @@ impl Generated {
     fn dyn_body(&self, model: &Model, roots: &[Id]) -> Emitted {
         let mut names = vec![quote!(q), quote!(qd)];
         names.extend(param_names(model));
-        let fail = |gd: &Guard| {
+        let fail = |gd: &Guard, _: &TokenStream, _: Option<&TokenStream>| {
             let (point, reason) = (&gd.point, gd.reason);
             quote! {
                 return Err(::linkage_runtime::LinkageError::NoClosure {
@@ -167,13 +177,16 @@ impl Generated {
     fn dyn_method(
         &self,
         model: &Model,
-        name: &str,
-        doc: &str,
-        with_qd: bool,
-        roots: &[Id],
-        ret: TokenStream,
+        method: Method,
         wrap: impl Fn(&[TokenStream]) -> TokenStream,
     ) -> TokenStream {
+        let Method {
+            name,
+            doc,
+            with_qd,
+            roots,
+            ret,
+        } = method;
         let Emitted {
             statements,
             used_vars,
@@ -209,21 +222,96 @@ impl Generated {
             let (a, b) = (&r[0], &r[1]);
             quote!([#a, #b])
         };
-        let m = |name, doc, qd, roots: &[Id], ret, wrap: &dyn Fn(&[TokenStream]) -> TokenStream| {
-            self.dyn_method(model, name, doc, qd, roots, ret, wrap)
+        let m = |name,
+                 doc,
+                 with_qd,
+                 roots: &[Id],
+                 ret,
+                 wrap: &dyn Fn(&[TokenStream]) -> TokenStream| {
+            let method = Method {
+                name,
+                doc,
+                with_qd,
+                roots,
+                ret,
+            };
+            self.dyn_method(model, method, wrap)
         };
         let s = quote!(S);
         let s2 = quote!([S; 2]);
         let methods = [
-            m("footplate", "The footplate point, m.", false, &d.footplate, s2.clone(), &pair),
-            m("d11", "Generalised inertia d11(q), kg m^2.", false, &[d.d11], s.clone(), &scalar),
-            m("d11_dq", "d d11 / dq, kg m^2/rad.", false, &[d.dd11], s.clone(), &scalar),
-            m("c11", "c11(q, qd) = dd11 qd / 2.", true, &[d.c11], s.clone(), &scalar),
-            m("gravity", "g(q) = dP/dq, N m.", false, &[d.gravity], s.clone(), &scalar),
-            m("potential", "P(q), J.", false, &[d.potential], s.clone(), &scalar),
-            m("kinetic", "d11 qd^2 / 2, J.", true, &[d.kinetic], s.clone(), &scalar),
-            m("jacobian", "J = d footplate / dq, m/rad.", false, &d.jacobian, s2.clone(), &pair),
-            m("jacobian_dq", "dJ/dq, m/rad^2.", false, &d.jacobian_dq, s2.clone(), &pair),
+            m(
+                "footplate",
+                "The footplate point, m.",
+                false,
+                &d.footplate,
+                s2.clone(),
+                &pair,
+            ),
+            m(
+                "d11",
+                "Generalised inertia d11(q), kg m^2.",
+                false,
+                &[d.d11],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "d11_dq",
+                "d d11 / dq, kg m^2/rad.",
+                false,
+                &[d.dd11],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "c11",
+                "c11(q, qd) = dd11 qd / 2.",
+                true,
+                &[d.c11],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "gravity",
+                "g(q) = dP/dq, N m.",
+                false,
+                &[d.gravity],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "potential",
+                "P(q), J.",
+                false,
+                &[d.potential],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "kinetic",
+                "d11 qd^2 / 2, J.",
+                true,
+                &[d.kinetic],
+                s.clone(),
+                &scalar,
+            ),
+            m(
+                "jacobian",
+                "J = d footplate / dq, m/rad.",
+                false,
+                &d.jacobian,
+                s2.clone(),
+                &pair,
+            ),
+            m(
+                "jacobian_dq",
+                "dJ/dq, m/rad^2.",
+                false,
+                &d.jacobian_dq,
+                s2.clone(),
+                &pair,
+            ),
             m(
                 "terms",
                 "Every dynamics term in one pass.",
@@ -272,34 +360,33 @@ impl Generated {
         roots.extend(&self.angles);
         let n_angles = self.angles.len();
         roots.extend(d.kin.com_world.iter().flatten().flatten());
-        self.dyn_method(
-            model,
-            "pose",
-            "Every point, link angle and centre of mass.",
-            false,
-            &roots,
-            quote!(::linkage_runtime::Pose<S>),
-            &|r: &[TokenStream]| {
-                let points = r[..n_points].chunks(2).map(|c| {
-                    let (x, y) = (&c[0], &c[1]);
-                    quote!([#x, #y])
-                });
-                let angles = &r[n_points..n_points + n_angles];
-                let coms = r[n_points + n_angles..].chunks(2).map(|c| {
-                    let (x, y) = (&c[0], &c[1]);
-                    quote!([#x, #y])
-                });
-                quote! {
-                    ::linkage_runtime::Pose {
-                        q,
-                        points: vec![#(#points),*],
-                        link_angles: vec![#(#angles),*],
-                        coms: vec![#(#coms),*],
-                        names: Self::POINT_NAMES,
-                    }
+        let method = Method {
+            name: "pose",
+            doc: "Every point, link angle and centre of mass.",
+            with_qd: false,
+            roots: &roots,
+            ret: quote!(::linkage_runtime::Pose<S>),
+        };
+        self.dyn_method(model, method, |r: &[TokenStream]| {
+            let points = r[..n_points].chunks(2).map(|c| {
+                let (x, y) = (&c[0], &c[1]);
+                quote!([#x, #y])
+            });
+            let angles = &r[n_points..n_points + n_angles];
+            let coms = r[n_points + n_angles..].chunks(2).map(|c| {
+                let (x, y) = (&c[0], &c[1]);
+                quote!([#x, #y])
+            });
+            quote! {
+                ::linkage_runtime::Pose {
+                    q,
+                    points: vec![#(#points),*],
+                    link_angles: vec![#(#angles),*],
+                    coms: vec![#(#coms),*],
+                    names: Self::POINT_NAMES,
                 }
-            },
-        )
+            }
+        })
     }
 
     fn wrist_ik(&self, model: &Model) -> TokenStream {
@@ -307,19 +394,31 @@ impl Generated {
         let mut names = vec![quote!(x), quote!(y)];
         names.extend(param_names(model));
         let wrist = model.points[model.wrist.point].name.to_string();
-        let fail = |gd: &Guard| {
-            let reason = match gd.reason {
-                "do not meet" => "the crank and the coupler cannot reach it",
-                _ => "it is on the crank axis",
+        let other = model.points[model.wrist.other].name.to_string();
+        // The guard's value is the wrist's distance from the other centre, its target the
+        // arc radius.
+        let fail = |gd: &Guard, value: &TokenStream, target: Option<&TokenStream>| {
+            let reason = match target {
+                Some(radius) => quote! {
+                    format!(
+                        "it is {:.6} m from {}, off the arc of radius {:.6} m that it must lie on",
+                        ::linkage_runtime::Real::re(#value), #other, ::linkage_runtime::Real::re(#radius),
+                    )
+                },
+                None if gd.kind == GuardKind::NonNegative => {
+                    quote!(::std::string::String::from(
+                        "the crank and the coupler cannot reach it"
+                    ))
+                }
+                None => quote!(::std::string::String::from("it is on the crank axis")),
             };
             quote! {
                 return Err(::linkage_runtime::LinkageError::OutOfReach {
                     x: ::linkage_runtime::Real::re(x), y: ::linkage_runtime::Real::re(y),
-                    point: #wrist, reason: ::std::string::String::from(#reason),
+                    point: #wrist, reason: #reason,
                 });
             }
         };
-        let roots = [ik.q[0], ik.q[1], ik.arc.0, ik.arc.1];
         let Emitted {
             statements,
             roots,
@@ -327,22 +426,21 @@ impl Generated {
             ..
         } = Body {
             graph: &self.ik_graph,
-            roots: &roots,
+            roots: &ik.q,
             guards: &ik.guards,
             var_names: &names,
             scalar: quote!(S),
             fail: &fail,
         }
         .emit();
-        let [q_left, q_right, dist2, radius2] = &roots[..] else {
-            unreachable!("four roots")
+        let [q_left, q_right] = &roots[..] else {
+            unreachable!("two roots")
         };
         let params = param_loads(model, &used_vars, 2);
-        let other = model.points[model.wrist.other].name.to_string();
         let (cx, cy) = (finite_check(quote!(x), "x"), finite_check(quote!(y), "y"));
         quote! {
-            /// Both crank angles that put the wrist at `wrist`, which must lie on its arc (to
-            /// within 1e-6 of the squared radius).
+            /// Both crank angles that put the wrist at `wrist`, which must lie on its arc: a
+            /// point within 0.1 mm of it (a typed-in coordinate) is projected onto it.
             fn wrist_ik<S: ::linkage_runtime::Real>(&self, wrist: [S; 2])
                 -> ::core::result::Result<[::linkage_runtime::IkSolution<S>; 2], ::linkage_runtime::LinkageError>
             {
@@ -351,13 +449,6 @@ impl Generated {
                 #cy
                 #params
                 #statements
-                let (d2, r2) = (::linkage_runtime::Real::re(#dist2), ::linkage_runtime::Real::re(#radius2));
-                if !((d2 - r2).abs() <= 1e-6 * r2) {
-                    return Err(::linkage_runtime::LinkageError::OutOfReach {
-                        x: ::linkage_runtime::Real::re(x), y: ::linkage_runtime::Real::re(y), point: #wrist,
-                        reason: format!("it is {:.6} m from {}, not on the arc of radius {:.6} m", d2.sqrt(), #other, r2.sqrt()),
-                    });
-                }
                 Ok([
                     ::linkage_runtime::IkSolution { branch: ::linkage_runtime::Side::Left, q: #q_left },
                     ::linkage_runtime::IkSolution { branch: ::linkage_runtime::Side::Right, q: #q_right },
@@ -420,7 +511,10 @@ impl Generated {
             .iter()
             .enumerate()
             .map(|(i, link)| LinkSlots {
-                local: k.local[i].iter().map(|p| (slot(p[0]), slot(p[1]))).collect(),
+                local: k.local[i]
+                    .iter()
+                    .map(|p| (slot(p[0]), slot(p[1])))
+                    .collect(),
                 masses: link
                     .masses
                     .iter()
@@ -434,7 +528,7 @@ impl Generated {
             .collect();
         let mut names = vec![quote!(q)];
         names.extend(param_names(model));
-        let fail = |_: &Guard| quote!();
+        let fail = |_: &Guard, _: &TokenStream, _: Option<&TokenStream>| quote!();
         let Emitted {
             statements,
             roots,

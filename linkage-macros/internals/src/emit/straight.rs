@@ -47,8 +47,9 @@ pub struct Body<'a> {
     pub var_names: &'a [TokenStream],
     /// The scalar type (`S` in generic code, `f64` for the mechanism description).
     pub scalar: TokenStream,
-    /// The statement that returns the error of a failed guard.
-    pub fail: &'a dyn Fn(&Guard) -> TokenStream,
+    /// The statement that returns the error of a failed guard, given the emitted guard value
+    /// and, for [`GuardKind::Near`], its target.
+    pub fail: &'a dyn Fn(&Guard, &TokenStream, Option<&TokenStream>) -> TokenStream,
 }
 
 /// The emitted statements, one expression per root, and the operation counts.
@@ -206,11 +207,21 @@ impl Body<'_> {
             done.insert(id);
             statements.extend(quote!(let #name: #s = #expr;));
             for guard in self.guards.iter().filter(|gd| gd.value == id) {
+                let target = match guard.kind {
+                    GuardKind::Near { target, .. } => Some(self.operand(target)),
+                    _ => None,
+                };
                 let test = match guard.kind {
                     GuardKind::Positive => quote!(::linkage_runtime::Real::re(#name) > 0.0),
                     GuardKind::NonNegative => quote!(::linkage_runtime::Real::re(#name) >= 0.0),
+                    GuardKind::Near { tolerance, .. } => {
+                        quote! {
+                            (::linkage_runtime::Real::re(#name) - ::linkage_runtime::Real::re(#target)).abs()
+                                <= #tolerance
+                        }
+                    }
                 };
-                let fail = (self.fail)(guard);
+                let fail = (self.fail)(guard, &quote!(#name), target.as_ref());
                 statements.extend(quote!(if !(#test) { #fail }));
             }
         }

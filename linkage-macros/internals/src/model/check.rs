@@ -24,6 +24,7 @@ pub fn assembly(model: &Model) -> syn::Result<()> {
             let ok = match gd.kind {
                 GuardKind::Positive => v[k] > 0.0,
                 GuardKind::NonNegative => v[k] >= 0.0,
+                GuardKind::Near { .. } => unreachable!("forward kinematics has no arc guards"),
             };
             passes[k] += ok as usize;
             if v[k] > best[k] {

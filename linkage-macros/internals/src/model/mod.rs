@@ -243,18 +243,18 @@ impl Numbers<'_> {
                 Range::NonNegative => "non-negative",
                 Range::Any => "finite",
             };
-            self.errors
-                .push(num.span, format!("{what} must be {need}, found {}", num.value));
+            self.errors.push(
+                num.span,
+                format!("{what} must be {need}, found {}", num.value),
+            );
         }
         let si = num.value * factor;
         match &num.param {
             None => Value::Const(si),
             Some(name) => {
                 if self.params.iter().any(|p| p.name == *name) {
-                    self.errors.push(
-                        name.span(),
-                        format!("duplicate parameter name `{name}`"),
-                    );
+                    self.errors
+                        .push(name.span(), format!("duplicate parameter name `{name}`"));
                 }
                 self.params.push(Param {
                     name: name.clone(),
@@ -433,7 +433,12 @@ impl Model {
                         });
                         PointKind::Crank {
                             pivot: p,
-                            length: numbers.value(length, units.length, "a crank length", Range::Positive),
+                            length: numbers.value(
+                                length,
+                                units.length,
+                                "a crank length",
+                                Range::Positive,
+                            ),
                         }
                     }
                     Pending::Dyad {
@@ -483,8 +488,10 @@ impl Model {
                                 }
                             }
                         };
-                        let length_a = numbers.value(length_a, units.length, "a link length", Range::Positive);
-                        let length_b = numbers.value(length_b, units.length, "a link length", Range::Positive);
+                        let length_a =
+                            numbers.value(length_a, units.length, "a link length", Range::Positive);
+                        let length_b =
+                            numbers.value(length_b, units.length, "a link length", Range::Positive);
                         for centre in [ia, ib] {
                             links.push(Link {
                                 name: format!("{}-{name}", points[centre].name),
@@ -515,9 +522,9 @@ impl Model {
                                 "the reference line needs two different points",
                             );
                         }
-                        let link = links.iter().position(|l| {
-                            [f, l0, l1].iter().all(|p| l.points.contains(p))
-                        });
+                        let link = links
+                            .iter()
+                            .position(|l| [f, l0, l1].iter().all(|p| l.points.contains(p)));
                         let link = match link {
                             Some(link) => {
                                 links[link].points.push(me);
@@ -537,7 +544,12 @@ impl Model {
                         PointKind::Rigid {
                             link,
                             from: f,
-                            distance: numbers.value(distance, units.length, "a distance", Range::NonNegative),
+                            distance: numbers.value(
+                                distance,
+                                units.length,
+                                "a distance",
+                                Range::NonNegative,
+                            ),
                             angle: numbers.value(angle, units.angle, "an angle", Range::Any),
                             line: (l0, l1),
                         }
@@ -621,13 +633,19 @@ impl Model {
                 Some(&(other, _)) if other != link => {
                     numbers.errors.push(
                         name.span(),
-                        format!("body `{name}` is split over two links (`{}` and `{}`)", links[other].name, links[link].name),
+                        format!(
+                            "body `{name}` is split over two links (`{}` and `{}`)",
+                            links[other].name, links[link].name
+                        ),
                     );
                     continue;
                 }
                 _ => {}
             }
-            if let Some((other, _)) = body_links.iter().find(|(n, (l, _))| *l == link && **n != name_s) {
+            if let Some((other, _)) = body_links
+                .iter()
+                .find(|(n, (l, _))| *l == link && **n != name_s)
+            {
                 numbers.errors.push(
                     name.span(),
                     format!("the link of `{from}-{to}` is already called `{other}`"),
@@ -659,7 +677,10 @@ impl Model {
             [] => {
                 errors.push(
                     ast.name.span(),
-                    format!("model `{}` names no footplate point: add `footplate P;`", ast.name),
+                    format!(
+                        "model `{}` names no footplate point: add `footplate P;`",
+                        ast.name
+                    ),
                 );
                 None
             }
@@ -682,7 +703,10 @@ impl Model {
             None
         };
         if resolved && !links.iter().any(|l| l.driven) {
-            errors.push(ast.name.span(), format!("model `{}` has no crank", ast.name));
+            errors.push(
+                ast.name.span(),
+                format!("model `{}` has no crank", ast.name),
+            );
         }
         errors.finish()?;
         let model = Model {
@@ -754,10 +778,7 @@ fn visit(
         2 => return,
         1 => {
             let name = defs[d].0;
-            errors.push(
-                name.span(),
-                format!("point `{name}` depends on itself"),
-            );
+            errors.push(name.span(), format!("point `{name}` depends on itself"));
             state[d] = 2;
             return;
         }

@@ -6,7 +6,11 @@ use super::graph::{Graph, Id, Node};
 ///
 /// Evaluates every node up to the largest output once, in id order.
 pub fn eval(g: &Graph, outputs: &[Id], vars: &[f64]) -> Vec<f64> {
-    let last = outputs.iter().map(|id| id.0 as usize).max().map_or(0, |m| m + 1);
+    let last = outputs
+        .iter()
+        .map(|id| id.0 as usize)
+        .max()
+        .map_or(0, |m| m + 1);
     let mut val: Vec<f64> = Vec::with_capacity(last);
     for i in 0..last {
         let v = |id: Id| val[id.0 as usize];

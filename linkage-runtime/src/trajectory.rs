@@ -1,0 +1,1826 @@
+//! Reference motions of the crank: joint-space polynomial segments, the wrist-arc plan of
+//! experiment E2 (which ends exactly at a dead centre), full crank revolutions (E7), and the
+//! dead-centre angles of a four-bar.
+//!
+//! Every trajectory returns the crank angle `q`, its rate `qd` and its acceleration `qdd` from
+//! analytic expressions; nothing here differences samples.
+
+use crate::{LinkageError, Model, PointKind, Side};
+use num_dual::{Dual2_64, DualNum};
+use std::f64::consts::{PI, TAU};
+use thiserror::Error;
+
+/// Second-order dual number in time: value, first and second time derivative.
+type D = Dual2_64;
+
+/// Default gait-cycle time (one crank revolution at gait speed, about 2 km/h), seconds.
+pub const DEFAULT_CYCLE_TIME: f64 = 1.8;
+
+/// The reference state of the crank at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointSample {
+    /// Crank angle, rad.
+    pub q: f64,
+    /// Crank rate, rad/s.
+    pub qd: f64,
+    /// Crank acceleration, rad/s^2.
+    pub qdd: f64,
+}
+
+/// Why a trajectory cannot be built or sampled.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum TrajectoryError {
+    /// A non-finite argument.
+    #[error("{name} must be finite, got {value}")]
+    NonFinite { name: &'static str, value: f64 },
+    /// An argument that must be strictly positive.
+    #[error("{name} must be positive, got {value}")]
+    NotPositive { name: &'static str, value: f64 },
+    /// A sample time outside `[0, duration]`.
+    #[error("t = {t} s is outside the trajectory's time span [0, {duration}] s")]
+    OutOfRange { t: f64, duration: f64 },
+    /// The model's structure is not the crank + wrist dyad four-bar the planner needs.
+    #[error("model {model} is not a four-bar this planner understands: {reason}")]
+    NotAFourBar { model: &'static str, reason: String },
+    /// The requested motion is impossible (unreachable target, wrong branch, ...).
+    #[error("cannot plan this motion: {reason}")]
+    Infeasible { reason: String },
+    /// The plan evaluated to a non-finite value.
+    #[error("the plan has no finite value at t = {t} s: {reason}")]
+    Singular { t: f64, reason: String },
+    /// The model's inverse kinematics failed along the plan.
+    #[error("inverse kinematics failed at t = {t} s: {source}")]
+    Ik {
+        t: f64,
+        #[source]
+        source: LinkageError,
+    },
+    /// The model's inverse kinematics disagrees with the plan's own closed form.
+    #[error("at t = {t} s the model's inverse kinematics gives q = {q_ik} rad but the plan's closed form gives {q_plan} rad")]
+    IkMismatch { t: f64, q_ik: f64, q_plan: f64 },
+    /// A kinematic evaluation of the model failed.
+    #[error(transparent)]
+    Linkage(#[from] LinkageError),
+}
+
+fn finite(name: &'static str, value: f64) -> Result<f64, TrajectoryError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(TrajectoryError::NonFinite { name, value })
+    }
+}
+
+fn positive(name: &'static str, value: f64) -> Result<f64, TrajectoryError> {
+    finite(name, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(TrajectoryError::NotPositive { name, value })
+    }
+}
+
+/// Checks `t` against `[0, duration]`, allowing a relative rounding slack of 1e-9 (so that
+/// `k / rate` for the last control step is accepted), and clamps it into the interval.
+fn check_time(t: f64, duration: f64) -> Result<f64, TrajectoryError> {
+    finite("t", t)?;
+    let slack = 1e-9 * duration.max(1.0);
+    if t < -slack || t > duration + slack {
+        return Err(TrajectoryError::OutOfRange { t, duration });
+    }
+    Ok(t.clamp(0.0, duration))
+}
+
+/// A reference motion of the crank over `[0, duration()]`.
+///
+/// Object safe, so simulations take `&dyn Trajectory`.
+pub trait Trajectory {
+    /// Length of the motion, seconds.
+    fn duration(&self) -> f64;
+    /// The reference state at time `t` (seconds from the start), `0 <= t <= duration()`.
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError>;
+}
+
+impl<T: Trajectory + ?Sized> Trajectory for &T {
+    fn duration(&self) -> f64 {
+        (**self).duration()
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        (**self).sample(t)
+    }
+}
+
+impl<T: Trajectory + ?Sized> Trajectory for Box<T> {
+    fn duration(&self) -> f64 {
+        (**self).duration()
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        (**self).sample(t)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Joint-space polynomial segments
+// ---------------------------------------------------------------------------------------------
+
+/// A polynomial joint-space segment of degree at most five.
+///
+/// Stored in normalised time `s = t / duration` (better conditioned than powers of `t`):
+/// `q(t) = sum_i c_i s^i`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PolySegment {
+    coeffs: [f64; 6],
+    duration: f64,
+}
+
+impl PolySegment {
+    /// Cubic from `(q0, v0)` at `t = 0` to `(q1, v1)` at `t = duration` (rad, rad/s).
+    pub fn cubic(
+        q0: f64,
+        v0: f64,
+        q1: f64,
+        v1: f64,
+        duration: f64,
+    ) -> Result<Self, TrajectoryError> {
+        let t = positive("duration", duration)?;
+        let (q0, v0, q1, v1) = (
+            finite("q0", q0)?,
+            finite("v0", v0)? * t,
+            finite("q1", q1)?,
+            finite("v1", v1)? * t,
+        );
+        let dq = q1 - q0;
+        Ok(Self {
+            coeffs: [
+                q0,
+                v0,
+                3.0 * dq - 2.0 * v0 - v1,
+                -2.0 * dq + v0 + v1,
+                0.0,
+                0.0,
+            ],
+            duration: t,
+        })
+    }
+
+    /// Rest-to-rest cubic from `q0` to `q1`.
+    pub fn cubic_rest(q0: f64, q1: f64, duration: f64) -> Result<Self, TrajectoryError> {
+        Self::cubic(q0, 0.0, q1, 0.0, duration)
+    }
+
+    /// Quintic from the state `start` (q, qd, qdd) at `t = 0` to `end` at `t = duration`.
+    pub fn quintic(
+        start: JointSample,
+        end: JointSample,
+        duration: f64,
+    ) -> Result<Self, TrajectoryError> {
+        let t = positive("duration", duration)?;
+        let q0 = finite("start.q", start.q)?;
+        let v0 = finite("start.qd", start.qd)? * t;
+        let a0 = finite("start.qdd", start.qdd)? * t * t;
+        let q1 = finite("end.q", end.q)?;
+        let v1 = finite("end.qd", end.qd)? * t;
+        let a1 = finite("end.qdd", end.qdd)? * t * t;
+        let dq = q1 - q0;
+        Ok(Self {
+            coeffs: [
+                q0,
+                v0,
+                a0 / 2.0,
+                10.0 * dq - 6.0 * v0 - 4.0 * v1 - (3.0 * a0 - a1) / 2.0,
+                -15.0 * dq + 8.0 * v0 + 7.0 * v1 + (3.0 * a0 - 2.0 * a1) / 2.0,
+                6.0 * dq - 3.0 * v0 - 3.0 * v1 - (a0 - a1) / 2.0,
+            ],
+            duration: t,
+        })
+    }
+
+    /// Rest-to-rest quintic (zero velocity and acceleration at both ends) from `q0` to `q1`.
+    pub fn quintic_rest(q0: f64, q1: f64, duration: f64) -> Result<Self, TrajectoryError> {
+        let at = |q| JointSample {
+            q,
+            qd: 0.0,
+            qdd: 0.0,
+        };
+        Self::quintic(at(q0), at(q1), duration)
+    }
+
+    /// Coefficients `c_0..c_5` in normalised time `s = t / duration`.
+    pub fn coefficients(&self) -> [f64; 6] {
+        self.coeffs
+    }
+}
+
+impl Trajectory for PolySegment {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        let s = check_time(t, self.duration)? / self.duration;
+        let c = &self.coeffs;
+        let (mut q, mut dq, mut ddq) = (0.0, 0.0, 0.0);
+        for i in (0..6).rev() {
+            ddq = ddq * s + 2.0 * dq;
+            dq = dq * s + q;
+            q = q * s + c[i];
+        }
+        Ok(JointSample {
+            q,
+            qd: dq / self.duration,
+            qdd: ddq / (self.duration * self.duration),
+        })
+    }
+}
+
+/// The crank held at one angle for `duration` seconds (a regulation task).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constant {
+    q: f64,
+    duration: f64,
+}
+
+impl Constant {
+    /// Holds `q` (rad) for `duration` s.
+    pub fn new(q: f64, duration: f64) -> Result<Self, TrajectoryError> {
+        Ok(Self {
+            q: finite("q", q)?,
+            duration: positive("duration", duration)?,
+        })
+    }
+}
+
+impl Trajectory for Constant {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        check_time(t, self.duration)?;
+        Ok(JointSample {
+            q: self.q,
+            qd: 0.0,
+            qdd: 0.0,
+        })
+    }
+}
+
+/// Extends a trajectory past its end by holding its final angle (zero rate and acceleration)
+/// until `duration`.
+///
+/// If the inner trajectory does not end at rest (the E2 plan reaches its dead centre with a
+/// finite crank rate), the reference rate steps to zero at the inner end time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hold<T> {
+    inner: T,
+    duration: f64,
+}
+
+impl<T: Trajectory> Hold<T> {
+    /// Holds the end of `inner` until `duration` (at least `inner.duration()`).
+    pub fn new(inner: T, duration: f64) -> Result<Self, TrajectoryError> {
+        positive("duration", duration)?;
+        if duration < inner.duration() {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "a hold until {duration} s is shorter than the held trajectory ({} s)",
+                    inner.duration()
+                ),
+            });
+        }
+        Ok(Self { inner, duration })
+    }
+
+    /// The trajectory being held.
+    pub fn inner(&self) -> &T {
+        &self.inner
+    }
+}
+
+impl<T: Trajectory> Trajectory for Hold<T> {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        let t = check_time(t, self.duration)?;
+        let end = self.inner.duration();
+        if t <= end {
+            self.inner.sample(t)
+        } else {
+            let s = self.inner.sample(end)?;
+            Ok(JointSample {
+                q: s.q,
+                qd: 0.0,
+                qdd: 0.0,
+            })
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Full crank revolutions (E7)
+// ---------------------------------------------------------------------------------------------
+
+/// Sense of rotation of the crank.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// Increasing `q` (counter-clockwise, the frame's positive sense).
+    Ccw,
+    /// Decreasing `q`.
+    Cw,
+}
+
+impl Direction {
+    fn sign(self) -> f64 {
+        match self {
+            Direction::Ccw => 1.0,
+            Direction::Cw => -1.0,
+        }
+    }
+}
+
+/// `revolutions` full crank turns, at constant speed or started and stopped smoothly.
+///
+/// The cruise speed is `2 pi / cycle_time`. With a ramp time `Tr > 0` the speed rises as
+/// `omega S(t / Tr)` with the quintic smooth step `S(s) = 10 s^3 - 15 s^4 + 6 s^5` (zero
+/// acceleration and jerk at both ends of the ramp), cruises, and falls symmetrically; the cruise
+/// is shortened so that the total angle is exactly `revolutions * 2 pi` and the motion lasts
+/// `revolutions * cycle_time + Tr`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Revolutions {
+    q0: f64,
+    omega: f64,
+    ramp: f64,
+    cruise: f64,
+}
+
+impl Revolutions {
+    /// Constant speed `2 pi / cycle_time` from `q0`, for `revolutions` turns (the motion starts
+    /// and ends at full speed).
+    pub fn constant(
+        q0: f64,
+        revolutions: f64,
+        cycle_time: f64,
+        direction: Direction,
+    ) -> Result<Self, TrajectoryError> {
+        let n = positive("revolutions", revolutions)?;
+        let tc = positive("cycle_time", cycle_time)?;
+        Ok(Self {
+            q0: finite("q0", q0)?,
+            omega: direction.sign() * TAU / tc,
+            ramp: 0.0,
+            cruise: n * tc,
+        })
+    }
+
+    /// Starts from rest at `q0`, ramps up over `ramp_time`, cruises and ramps down to rest at
+    /// `q0 +- revolutions * 2 pi`. Needs `ramp_time <= revolutions * cycle_time`.
+    pub fn ramped(
+        q0: f64,
+        revolutions: f64,
+        cycle_time: f64,
+        ramp_time: f64,
+        direction: Direction,
+    ) -> Result<Self, TrajectoryError> {
+        let n = positive("revolutions", revolutions)?;
+        let tc = positive("cycle_time", cycle_time)?;
+        let tr = positive("ramp_time", ramp_time)?;
+        let cruise = n * tc - tr;
+        if cruise < 0.0 {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "ramp time {tr} s exceeds revolutions x cycle time = {} s",
+                    n * tc
+                ),
+            });
+        }
+        Ok(Self {
+            q0: finite("q0", q0)?,
+            omega: direction.sign() * TAU / tc,
+            ramp: tr,
+            cruise,
+        })
+    }
+
+    /// Cruise speed, rad/s (signed).
+    pub fn cruise_speed(&self) -> f64 {
+        self.omega
+    }
+}
+
+impl Trajectory for Revolutions {
+    fn duration(&self) -> f64 {
+        2.0 * self.ramp + self.cruise
+    }
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        let t = check_time(t, self.duration())?;
+        let (w, tr, tc) = (self.omega, self.ramp, self.cruise);
+        // Smooth step S, its integral I (I(1) = 1/2) and its derivative S'.
+        let step = |s: f64| s * s * s * (10.0 + s * (-15.0 + 6.0 * s));
+        let integral = |s: f64| s * s * s * s * (2.5 + s * (-3.0 + s));
+        let slope = |s: f64| 30.0 * s * s * (1.0 - s) * (1.0 - s);
+        let (q, qd, qdd) = if t < tr {
+            let s = t / tr;
+            (w * tr * integral(s), w * step(s), w * slope(s) / tr)
+        } else if t <= tr + tc {
+            (w * (tr / 2.0 + t - tr), w, 0.0)
+        } else {
+            let s = (t - tr - tc) / tr;
+            (
+                w * (tr / 2.0 + tc + tr * (s - integral(s))),
+                w * (1.0 - step(s)),
+                -w * slope(s) / tr,
+            )
+        };
+        Ok(JointSample {
+            q: self.q0 + q,
+            qd,
+            qdd,
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Four-bar geometry and dead centres
+// ---------------------------------------------------------------------------------------------
+
+/// Which dead-centre (toggle) position: crank and coupler collinear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeadCentreKind {
+    /// Crank and coupler in line, `|O2 - O0| = L1 + L2`.
+    Extended,
+    /// Crank folded back onto the coupler, `|O2 - O0| = L2 - L1`.
+    Folded,
+}
+
+/// The two dead-centre crank angles of a four-bar, rad in (-pi, pi].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeadCentres {
+    /// Crank angle at the extended dead centre.
+    pub extended: f64,
+    /// Crank angle at the folded dead centre.
+    pub folded: f64,
+}
+
+/// The crank + wrist-dyad geometry of a four-bar, read from [`Model::mechanism`].
+///
+/// The wrist (the point [`Model::wrist_name`]) must be a `Dyad` point joining the crank tip
+/// (a `Crank` point whose pivot is a `Ground` point) and a `Ground` point (the rocker pivot).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FourBar {
+    /// Crank axis O0, m.
+    pub crank_pivot: [f64; 2],
+    /// Crank length L1 = |O0 O1|, m.
+    pub crank_length: f64,
+    /// Coupler length L2 = |O1 O2| (crank tip to wrist), m.
+    pub coupler_length: f64,
+    /// Rocker pivot O4, m.
+    pub rocker_pivot: [f64; 2],
+    /// Rocker length L4 = |O4 O2|, m.
+    pub rocker_length: f64,
+    /// Assembly side of the wrist dyad, relative to its directed line `a -> b`.
+    pub wrist_side: Side,
+    /// Whether the dyad's first point `a` is the crank tip (otherwise it is the rocker pivot).
+    pub crank_tip_first: bool,
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+fn norm(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// Wraps an angle into (-pi, pi].
+fn wrap(a: f64) -> f64 {
+    let w = a - TAU * (a / TAU).round();
+    if w <= -PI {
+        w + TAU
+    } else {
+        w
+    }
+}
+
+/// The two intersections of circle(c1, r1) and circle(c2, r2), or `None` if they do not meet.
+fn circle_intersections(c1: [f64; 2], r1: f64, c2: [f64; 2], r2: f64) -> Option<[[f64; 2]; 2]> {
+    let dv = sub(c2, c1);
+    let d = norm(dv);
+    if d == 0.0 {
+        return None;
+    }
+    let along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+    let h2 = r1 * r1 - along * along;
+    if h2 < 0.0 {
+        return None;
+    }
+    let h = h2.sqrt();
+    let ex = [dv[0] / d, dv[1] / d];
+    let base = [c1[0] + along * ex[0], c1[1] + along * ex[1]];
+    Some([
+        [base[0] - h * ex[1], base[1] + h * ex[0]],
+        [base[0] + h * ex[1], base[1] - h * ex[0]],
+    ])
+}
+
+impl FourBar {
+    /// Reads the four-bar geometry from `model.mechanism()`.
+    pub fn from_model(model: &dyn Model) -> Result<Self, TrajectoryError> {
+        let mech = model.mechanism();
+        let bad = |reason: String| TrajectoryError::NotAFourBar {
+            model: model.name(),
+            reason,
+        };
+        let wrist = model.wrist_name();
+        let wi = mech
+            .point_index(wrist)
+            .ok_or_else(|| bad(format!("no point named {wrist} (the wrist)")))?;
+        let PointKind::Dyad {
+            a,
+            length_a,
+            b,
+            length_b,
+            side,
+        } = mech.points[wi].kind
+        else {
+            return Err(bad(format!("the wrist {wrist} is not a dyad point")));
+        };
+        let crank = |i: usize| match mech.points[i].kind {
+            PointKind::Crank { pivot, length } => Some((pivot, length)),
+            _ => None,
+        };
+        let ground = |i: usize| match mech.points[i].kind {
+            PointKind::Ground { at } => Some(at),
+            _ => None,
+        };
+        let joined = (crank(a), ground(b), crank(b), ground(a));
+        let (crank_tip_first, (pivot, l1), o4, l2, l4) = match joined {
+            (Some(c), Some(g), _, _) => (true, c, g, length_a, length_b),
+            (_, _, Some(c), Some(g)) => (false, c, g, length_b, length_a),
+            _ => {
+                let (na, nb) = (mech.points[a].name, mech.points[b].name);
+                return Err(bad(format!(
+                    "the wrist {wrist} joins {na} and {nb}, not the crank tip and a ground point"
+                )));
+            }
+        };
+        let o0 = ground(pivot).ok_or_else(|| {
+            bad(format!(
+                "the crank pivot {} is not a ground point",
+                mech.points[pivot].name
+            ))
+        })?;
+        for (name, v) in [
+            ("crank length", l1),
+            ("coupler length", l2),
+            ("rocker length", l4),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!("{name} = {v} m")));
+            }
+        }
+        Ok(Self {
+            crank_pivot: o0,
+            crank_length: l1,
+            coupler_length: l2,
+            rocker_pivot: o4,
+            rocker_length: l4,
+            wrist_side: side,
+            crank_tip_first,
+        })
+    }
+
+    fn crank_tip(&self, q: f64) -> [f64; 2] {
+        let (s, c) = q.sin_cos();
+        [
+            self.crank_pivot[0] + self.crank_length * c,
+            self.crank_pivot[1] + self.crank_length * s,
+        ]
+    }
+
+    /// Signed distance-like measure of how well `w` satisfies the dyad's side with crank tip
+    /// `tip`: positive on the declared side.
+    fn side_measure(&self, tip: [f64; 2], w: [f64; 2]) -> f64 {
+        let (pa, pb) = if self.crank_tip_first {
+            (tip, self.rocker_pivot)
+        } else {
+            (self.rocker_pivot, tip)
+        };
+        let c = cross(sub(pb, pa), sub(w, pa));
+        match self.wrist_side {
+            Side::Left => c,
+            Side::Right => -c,
+        }
+    }
+
+    /// The wrist position at crank angle `q` (forward kinematics of the dyad), or `None` where
+    /// the loop does not close.
+    pub fn wrist(&self, q: f64) -> Option<[f64; 2]> {
+        let tip = self.crank_tip(q);
+        let cands = circle_intersections(
+            tip,
+            self.coupler_length,
+            self.rocker_pivot,
+            self.rocker_length,
+        )?;
+        let m0 = self.side_measure(tip, cands[0]);
+        let m1 = self.side_measure(tip, cands[1]);
+        Some(if m0 >= m1 { cands[0] } else { cands[1] })
+    }
+
+    /// The crank angle (in (-pi, pi]) and wrist position of one dead centre, in closed form:
+    /// the wrist lies on circle(O0, L1 + L2) (extended) or circle(O0, L2 - L1) (folded) and on
+    /// circle(O4, L4), on the side of the assembly branch.
+    pub fn dead_centre(&self, kind: DeadCentreKind) -> Result<(f64, [f64; 2]), TrajectoryError> {
+        let (l1, l2) = (self.crank_length, self.coupler_length);
+        let (radius, sign) = match kind {
+            DeadCentreKind::Extended => (l1 + l2, 1.0),
+            DeadCentreKind::Folded => {
+                if l2 <= l1 {
+                    return Err(TrajectoryError::Infeasible {
+                        reason: format!(
+                            "the folded dead centre needs the coupler ({l2} m) longer than the crank ({l1} m)"
+                        ),
+                    });
+                }
+                (l2 - l1, -1.0)
+            }
+        };
+        let o0 = self.crank_pivot;
+        let cands = circle_intersections(o0, radius, self.rocker_pivot, self.rocker_length)
+            .ok_or_else(|| TrajectoryError::Infeasible {
+                reason: format!(
+                    "no {kind:?} dead centre: circle(O0, {radius} m) does not meet the rocker circle (centre {:?}, radius {} m)",
+                    self.rocker_pivot, self.rocker_length
+                ),
+            })?;
+        let tip_of = |w: [f64; 2]| {
+            let r = sub(w, o0);
+            let d = norm(r);
+            [o0[0] + sign * l1 * r[0] / d, o0[1] + sign * l1 * r[1] / d]
+        };
+        let m: Vec<f64> = cands
+            .iter()
+            .map(|&w| self.side_measure(tip_of(w), w))
+            .collect();
+        let k = if m[0] >= m[1] { 0 } else { 1 };
+        let scale = (l1 + l2 + self.rocker_length).powi(2);
+        if m[k] <= 1e-12 * scale {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "the {kind:?} dead centre is degenerate (wrist on the line of the dyad, side measures {m:?})"
+                ),
+            });
+        }
+        let w = cands[k];
+        let tip = tip_of(w);
+        Ok(((tip[1] - o0[1]).atan2(tip[0] - o0[0]), w))
+    }
+}
+
+/// Tolerance on positions when checking the model's pose against the mechanism's geometry, as a
+/// fraction of the linkage size (generated code and this module round differently).
+const GEOMETRY_TOL: f64 = 1e-9;
+
+fn model_wrist(model: &dyn Model, q: f64) -> Result<[f64; 2], TrajectoryError> {
+    let pose = model.pose(q)?;
+    pose.point(model.wrist_name())
+        .ok_or_else(|| TrajectoryError::NotAFourBar {
+            model: model.name(),
+            reason: format!("the pose has no point {}", model.wrist_name()),
+        })
+}
+
+/// The extended and folded dead-centre crank angles of a four-bar model, in closed form from
+/// its mechanism, checked against the model's own pose (the wrist position must agree to
+/// 1e-9 of the linkage size).
+pub fn dead_centres(model: &dyn Model) -> Result<DeadCentres, TrajectoryError> {
+    let fb = FourBar::from_model(model)?;
+    let scale = fb.crank_length + fb.coupler_length + fb.rocker_length;
+    let mut out = [0.0; 2];
+    for (slot, kind) in out
+        .iter_mut()
+        .zip([DeadCentreKind::Extended, DeadCentreKind::Folded])
+    {
+        let (q, w) = fb.dead_centre(kind)?;
+        let wm = model_wrist(model, q)?;
+        if norm(sub(wm, w)) > GEOMETRY_TOL * scale {
+            return Err(TrajectoryError::NotAFourBar {
+                model: model.name(),
+                reason: format!(
+                    "at the {kind:?} dead centre q = {q} rad the mechanism puts the wrist at {w:?} but the model's pose at {wm:?}"
+                ),
+            });
+        }
+        *slot = q;
+    }
+    Ok(DeadCentres {
+        extended: out[0],
+        folded: out[1],
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The wrist-arc plan (E2)
+// ---------------------------------------------------------------------------------------------
+
+/// Four-quadrant arctangent of `y / x` on second-order duals, well defined wherever
+/// `(x, y) != 0` (unlike `atan(y / x)`, which fails at `x = 0`).
+fn datan2(y: D, x: D) -> D {
+    let r2 = x.re * x.re + y.re * y.re;
+    let n1 = x.re * y.v1 - y.re * x.v1;
+    let d1 = n1 / r2;
+    let d2 = (x.re * y.v2 - y.re * x.v2) / r2 - 2.0 * n1 * (x.re * x.v1 + y.re * y.v1) / (r2 * r2);
+    D::new(y.re.atan2(x.re), d1, d2)
+}
+
+/// Wrist position, velocity and acceleration of the plan at one time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WristSample {
+    /// m.
+    pub position: [f64; 2],
+    /// m/s.
+    pub velocity: [f64; 2],
+    /// m/s^2.
+    pub acceleration: [f64; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum End {
+    General,
+    DeadCentre(DeadCentreKind),
+}
+
+struct Eval {
+    q: D,
+    x: D,
+    y: D,
+    /// Angle (rad) between the triangle O0-O1-O2 and the dead centre the plan ends at: the
+    /// distance from the singular end in the IK angle; `INFINITY` for a regular end.
+    gap: f64,
+}
+
+/// Target crank angles this close (rad) to a dead centre are snapped onto it exactly.
+const DEAD_CENTRE_SNAP: f64 = 1e-6;
+/// Closer than this (rad, in the IK triangle angle) to the end dead centre the model's IK is
+/// ill-conditioned (its error grows like 1e-16 / gap: about 5e-11 rad at a gap of 5e-6 rad for
+/// the seed model), and the plan's closed form, which stays accurate, is used instead. At the
+/// seed model's E2 speed this is the last 0.2 ms of the plan.
+const IK_WINDOW: f64 = 1e-3;
+/// Largest allowed difference between the model's IK and the plan's closed form, rad.
+const IK_TOL: f64 = 1e-7;
+
+/// E2: the wrist moves along its rocker arc with `x(t)` a rest-to-rest cubic from the wrist at
+/// `q0` (t = 0) to the wrist at a target crank angle (t = T); `y` follows from the arc on the
+/// half (above or below the rocker pivot) the motion stays on; the crank follows by inverse
+/// kinematics on the IK branch of the start pose.
+///
+/// # How the derivatives are obtained
+///
+/// The crank angle is the closed-form IK `q = theta + b alpha`, with `theta` the direction of
+/// O0 -> wrist, `b = +-1` the branch and `alpha` the angle at O0 of the triangle (O0, O1, O2),
+/// `tan(alpha/2) = sqrt((s-L1)(s-d) / (s (s-L2)))`, `d = |O2 - O0|`, `s = (L1+L2+d)/2`. The
+/// wrist path is analytic in `t`, so `q(t)`, `qd(t)`, `qdd(t)` come exactly from second-order
+/// dual numbers through this expression (equivalent to implicit differentiation of the loop
+/// closure). [`Trajectory::sample`] returns `q` from the model's own [`Model::wrist_ik`]
+/// (checked against the closed form to 1e-7 rad) and the derivatives from the closed form.
+///
+/// # The dead-centre end
+///
+/// At a dead centre `dq/dx = 0/0`: `d - d_dc` vanishes like `(t - T)^2` (the wrist stops) and
+/// so the IK angle `pi - alpha` (folded) or `alpha` (extended) vanishes like `|t - T|`, i.e.
+/// the crank passes the dead centre with a finite rate. The plan factors this out exactly:
+/// with `rho = (t - T)/T`, `x - x_T = rho^2 E(rho)` for the cubic, `d^2 - d_T^2 = (x - x_T) K`
+/// with `K` free of cancellation, and `sqrt(s - L2) = |rho| sqrt(E K / (2 (d + d_T)))`, an
+/// analytic function of `t`. So `qd` and `qdd` are finite and continuous up to and including
+/// `t = T`. Targets within 1e-6 rad of a dead centre are snapped onto it.
+///
+/// Errors at construction: the start within 1e-6 rad of a dead centre (there `dq/dx` is 0/0 at
+/// `t = 0` too; not supported), the arc between start and target crossing the horizontal
+/// through the rocker pivot (x would not be monotonic along it), or a target on the other IK
+/// branch (reaching it along the arc would need a pass through a dead centre).
+pub struct WristArcPlan<'a> {
+    model: &'a dyn Model,
+    geometry: FourBar,
+    duration: f64,
+    branch: Side,
+    /// +1 for `Side::Left` (`q = theta + alpha`), -1 for `Side::Right`.
+    b: f64,
+    end: End,
+    /// x_T - x_0.
+    dx: f64,
+    x_t: f64,
+    y_t: f64,
+    /// x_T - rocker pivot x.
+    u_t: f64,
+    /// |y_T - rocker pivot y|.
+    h_t: f64,
+    /// +1 if the motion is above the rocker pivot, -1 below.
+    sigma: f64,
+    /// O0 -> wrist at the start and its angle.
+    r0: [f64; 2],
+    theta0: f64,
+    /// O0 -> wrist at the end and its length.
+    r_t: [f64; 2],
+    d_t: f64,
+    /// Multiple of 2 pi added so that q(0) = q0.
+    offset: f64,
+    q0: f64,
+    q_end: f64,
+}
+
+impl<'a> WristArcPlan<'a> {
+    /// Plan from crank angle `q0` to the wrist position of crank angle `q_target` in
+    /// `duration` seconds.
+    pub fn new(
+        model: &'a dyn Model,
+        q0: f64,
+        q_target: f64,
+        duration: f64,
+    ) -> Result<Self, TrajectoryError> {
+        let q0 = finite("q0", q0)?;
+        let q_target = finite("q_target", q_target)?;
+        let duration = positive("duration", duration)?;
+        let g = FourBar::from_model(model)?;
+        let (l1, l2, l4) = (g.crank_length, g.coupler_length, g.rocker_length);
+        let scale = l1 + l2 + l4;
+        let (o0, c) = (g.crank_pivot, g.rocker_pivot);
+
+        let (q_ext, w_ext) = g.dead_centre(DeadCentreKind::Extended)?;
+        let (q_fold, w_fold) = g.dead_centre(DeadCentreKind::Folded)?;
+        for (name, qd) in [("extended", q_ext), ("folded", q_fold)] {
+            if wrap(q0 - qd).abs() < DEAD_CENTRE_SNAP {
+                return Err(TrajectoryError::Infeasible {
+                    reason: format!(
+                        "the start q0 = {q0} rad is at the {name} dead centre ({qd} rad); start the plan away from it"
+                    ),
+                });
+            }
+        }
+        let (end, w_target) = if wrap(q_target - q_fold).abs() < DEAD_CENTRE_SNAP {
+            (End::DeadCentre(DeadCentreKind::Folded), w_fold)
+        } else if wrap(q_target - q_ext).abs() < DEAD_CENTRE_SNAP {
+            (End::DeadCentre(DeadCentreKind::Extended), w_ext)
+        } else {
+            (End::General, model_wrist(model, q_target)?)
+        };
+        let w0 = model_wrist(model, q0)?;
+        for (name, w) in [("start", w0), ("target", w_target)] {
+            let off = norm(sub(w, c)) - l4;
+            if off.abs() > GEOMETRY_TOL * scale {
+                return Err(TrajectoryError::NotAFourBar {
+                    model: model.name(),
+                    reason: format!(
+                        "the {name} wrist {w:?} is {off} m off the rocker circle (centre {c:?}, radius {l4} m)"
+                    ),
+                });
+            }
+        }
+        // The half of the rocker circle the motion stays on; x is monotonic along it.
+        let (h0s, hts) = (w0[1] - c[1], w_target[1] - c[1]);
+        let margin = 1e-6 * l4;
+        if h0s.abs() < margin || hts.abs() < margin || h0s.signum() != hts.signum() {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "the wrist arc from {w0:?} to {w_target:?} reaches the horizontal through the rocker pivot ({c:?}), where x turns back; x(t) cannot parametrise it"
+                ),
+            });
+        }
+        let sigma = h0s.signum();
+        let x0 = w0[0];
+        let x_t = w_target[0];
+        let u_t = x_t - c[0];
+        let h_t = (l4 * l4 - u_t * u_t).max(0.0).sqrt();
+        let y_t = c[1] + sigma * h_t;
+        let u0 = x0 - c[0];
+        let y0 = c[1] + sigma * (l4 * l4 - u0 * u0).max(0.0).sqrt();
+        let r0 = [x0 - o0[0], y0 - o0[1]];
+        let r_t = [x_t - o0[0], y_t - o0[1]];
+        let d_t = match end {
+            End::DeadCentre(DeadCentreKind::Folded) => l2 - l1,
+            End::DeadCentre(DeadCentreKind::Extended) => l1 + l2,
+            End::General => norm(r_t),
+        };
+
+        // The branch of the start pose, from the model's IK.
+        let sols = model.wrist_ik(w0)?;
+        let start = sols
+            .iter()
+            .min_by(|a, b| wrap(a.q - q0).abs().total_cmp(&wrap(b.q - q0).abs()))
+            .copied()
+            .expect("two solutions");
+        if wrap(start.q - q0).abs() > IK_TOL {
+            return Err(TrajectoryError::IkMismatch {
+                t: 0.0,
+                q_ik: start.q,
+                q_plan: q0,
+            });
+        }
+        let mut plan = Self {
+            model,
+            geometry: g,
+            duration,
+            branch: start.branch,
+            b: match start.branch {
+                Side::Left => 1.0,
+                Side::Right => -1.0,
+            },
+            end,
+            dx: x_t - x0,
+            x_t,
+            y_t,
+            u_t,
+            h_t,
+            sigma,
+            r0,
+            theta0: r0[1].atan2(r0[0]),
+            r_t,
+            d_t,
+            offset: 0.0,
+            q0,
+            q_end: f64::NAN,
+        };
+        let q_cf0 = plan.eval(0.0).q.re;
+        plan.offset = TAU * ((q0 - q_cf0) / TAU).round();
+        if (q_cf0 + plan.offset - q0).abs() > IK_TOL {
+            return Err(TrajectoryError::IkMismatch {
+                t: 0.0,
+                q_ik: q0,
+                q_plan: q_cf0 + plan.offset,
+            });
+        }
+        let q_end = plan.eval(duration).q.re;
+        if !q_end.is_finite() || wrap(q_end - q_target).abs() > 10.0 * DEAD_CENTRE_SNAP {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "along the arc on the start's IK branch ({:?}) the wrist of q_target = {q_target} rad is reached at q = {q_end} rad: the target is on the other branch, and reaching it would pass a dead centre",
+                    start.branch
+                ),
+            });
+        }
+        plan.q_end = q_end;
+        // Validate the whole plan once (finite values, agreement with the model's IK).
+        for k in 0..=64 {
+            plan.sample(duration * k as f64 / 64.0)?;
+        }
+        Ok(plan)
+    }
+
+    /// E2: from `q0` to the folded dead centre in `duration` seconds.
+    pub fn to_folded_dead_centre(
+        model: &'a dyn Model,
+        q0: f64,
+        duration: f64,
+    ) -> Result<Self, TrajectoryError> {
+        let fold = FourBar::from_model(model)?
+            .dead_centre(DeadCentreKind::Folded)?
+            .0;
+        Self::new(model, q0, fold, duration)
+    }
+
+    /// The closed form of the plan at time `t` (already checked to lie in [0, T]).
+    fn eval(&self, t: f64) -> Eval {
+        let g = &self.geometry;
+        let (l1, l2, l4) = (g.crank_length, g.coupler_length, g.rocker_length);
+        let tt = D::new(t, 1.0, 0.0);
+        let rho = (tt - self.duration) / self.duration;
+        // x - x_T = rho^2 E(rho) for the rest-to-rest cubic.
+        let big_e = (rho * 2.0 + 3.0) * (-self.dx);
+        let e = rho * rho * big_e;
+        let u = e + self.u_t;
+        let h = (-(u * u) + l4 * l4).sqrt();
+        // (y - y_T) / (x - x_T) on the arc, free of cancellation.
+        let slope = -(u + self.u_t) * self.sigma / (h + self.h_t);
+        let dy = e * slope;
+        let rx = e + self.r_t[0];
+        let ry = dy + self.r_t[1];
+        let d = (rx * rx + ry * ry).sqrt();
+        // (d^2 - d_T^2) / (x - x_T).
+        let k = (rx + self.r_t[0]) + slope * (ry + self.r_t[1]);
+        let s = (d + l1 + l2) * 0.5;
+        let s_l1 = (d + l2 - l1) * 0.5;
+        let theta = datan2(
+            ry * self.r0[0] - rx * self.r0[1],
+            rx * self.r0[0] + ry * self.r0[1],
+        ) + self.theta0;
+        let (alpha, gap) = match self.end {
+            End::DeadCentre(DeadCentreKind::Folded) => {
+                // (s - L2) / rho^2 = E K / (2 (d + d_T)).
+                let m = big_e * k / ((d + self.d_t) * 2.0);
+                let s_d = (-d + l1 + l2) * 0.5;
+                let beta = datan2(-rho * (s * m).sqrt(), (s_l1 * s_d).sqrt()) * 2.0;
+                (-beta + PI, beta.re.abs())
+            }
+            End::DeadCentre(DeadCentreKind::Extended) => {
+                // (s - d) / rho^2 = -E K / (2 (d + d_T)).
+                let m = -(big_e * k) / ((d + self.d_t) * 2.0);
+                let s_l2 = (d - l2 + l1) * 0.5;
+                let alpha = datan2(-rho * (s_l1 * m).sqrt(), (s * s_l2).sqrt()) * 2.0;
+                (alpha, alpha.re.abs())
+            }
+            End::General => {
+                let s_l2 = (d - l2 + l1) * 0.5;
+                let s_d = (-d + l1 + l2) * 0.5;
+                (
+                    datan2((s_l1 * s_d).sqrt(), (s * s_l2).sqrt()) * 2.0,
+                    f64::INFINITY,
+                )
+            }
+        };
+        Eval {
+            q: theta + alpha * self.b + self.offset,
+            x: e + self.x_t,
+            y: dy + self.y_t,
+            gap,
+        }
+    }
+
+    fn eval_checked(&self, t: f64) -> Result<(f64, Eval), TrajectoryError> {
+        let t = check_time(t, self.duration)?;
+        let ev = self.eval(t);
+        let vals = [
+            ev.q.re, ev.q.v1, ev.q.v2, ev.x.re, ev.x.v1, ev.x.v2, ev.y.re, ev.y.v1, ev.y.v2,
+        ];
+        if vals.iter().any(|v| !v.is_finite()) {
+            return Err(TrajectoryError::Singular {
+                t,
+                reason: format!(
+                    "q, qd, qdd = {}, {}, {}; wrist = ({}, {})",
+                    ev.q.re, ev.q.v1, ev.q.v2, ev.x.re, ev.y.re
+                ),
+            });
+        }
+        Ok((t, ev))
+    }
+
+    /// The planned wrist position, velocity and acceleration at `t`.
+    pub fn wrist(&self, t: f64) -> Result<WristSample, TrajectoryError> {
+        let (_, ev) = self.eval_checked(t)?;
+        Ok(WristSample {
+            position: [ev.x.re, ev.y.re],
+            velocity: [ev.x.v1, ev.y.v1],
+            acceleration: [ev.x.v2, ev.y.v2],
+        })
+    }
+
+    /// The IK branch of the start pose, kept for the whole motion.
+    pub fn branch(&self) -> Side {
+        self.branch
+    }
+
+    /// The dead centre the plan ends at, if it ends at one.
+    pub fn end_dead_centre(&self) -> Option<DeadCentreKind> {
+        match self.end {
+            End::General => None,
+            End::DeadCentre(k) => Some(k),
+        }
+    }
+
+    /// Crank angle at the start, rad.
+    pub fn start_q(&self) -> f64 {
+        self.q0
+    }
+
+    /// Crank angle at the end, rad, continuous from [`Self::start_q`] (it may differ from the
+    /// requested target by a multiple of 2 pi).
+    pub fn end_q(&self) -> f64 {
+        self.q_end
+    }
+
+    /// The four-bar geometry the plan works on.
+    pub fn geometry(&self) -> &FourBar {
+        &self.geometry
+    }
+}
+
+impl Trajectory for WristArcPlan<'_> {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    fn sample(&self, t: f64) -> Result<JointSample, TrajectoryError> {
+        let (t, ev) = self.eval_checked(t)?;
+        let q_cf = ev.q.re;
+        let q = if ev.gap < IK_WINDOW {
+            q_cf
+        } else {
+            let sols = self
+                .model
+                .wrist_ik([ev.x.re, ev.y.re])
+                .map_err(|source| TrajectoryError::Ik { t, source })?;
+            let sol = sols
+                .iter()
+                .find(|s| s.branch == self.branch)
+                .unwrap_or(&sols[0]);
+            let q_ik = sol.q + TAU * ((q_cf - sol.q) / TAU).round();
+            if (q_ik - q_cf).abs() > IK_TOL {
+                return Err(TrajectoryError::IkMismatch {
+                    t,
+                    q_ik,
+                    q_plan: q_cf,
+                });
+            }
+            q_ik
+        };
+        Ok(JointSample {
+            q,
+            qd: ev.q.v1,
+            qdd: ev.q.v2,
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test models shared by this crate's unit tests
+// ---------------------------------------------------------------------------------------------
+
+/// Hand-written models for unit tests, independent of the generated ones.
+#[cfg(test)]
+pub(crate) mod test_models {
+    use crate::{
+        IkSolution, LinkDef, LinkageError, MassElement, Mechanism, Model, OpCounts, PointDef,
+        PointKind, Pose, Side, Terms,
+    };
+    use num_dual::{Dual2_64, DualNum};
+
+    pub const G: f64 = 9.81;
+
+    /// A pendulum crank: one link of mass `m` with its centre of mass at `r` from the axis
+    /// and inertia `i` about it; the footplate is the crank tip at `l`.
+    /// `d11 = i + m r^2`, `P = m g r sin q`, `g = m g r cos q`.
+    pub struct Pendulum {
+        pub m: f64,
+        pub r: f64,
+        pub i: f64,
+        pub l: f64,
+    }
+
+    impl Default for Pendulum {
+        fn default() -> Self {
+            // d11 = 0.4125 kg m^2, of the order of the gait trainer's, so that the E4 gains are
+            // stable at 1 kHz (Kd dt / d11 = 0.48 < 2).
+            Self {
+                m: 5.0,
+                r: 0.15,
+                i: 0.3,
+                l: 0.3,
+            }
+        }
+    }
+
+    impl Model for Pendulum {
+        fn name(&self) -> &'static str {
+            "Pendulum"
+        }
+        fn point_names(&self) -> &'static [&'static str] {
+            &["O0", "O1"]
+        }
+        fn source(&self) -> &'static str {
+            "hand-written test pendulum"
+        }
+        fn terms_op_counts(&self) -> OpCounts {
+            OpCounts::default()
+        }
+        fn footplate_name(&self) -> &'static str {
+            "O1"
+        }
+        fn wrist_name(&self) -> &'static str {
+            "O1"
+        }
+        fn mechanism(&self) -> Mechanism {
+            Mechanism {
+                name: "Pendulum",
+                points: vec![
+                    PointDef {
+                        name: "O0",
+                        kind: PointKind::Ground { at: [0.0, 0.0] },
+                    },
+                    PointDef {
+                        name: "O1",
+                        kind: PointKind::Crank {
+                            pivot: 0,
+                            length: self.l,
+                        },
+                    },
+                ],
+                links: vec![LinkDef {
+                    name: "crank",
+                    points: vec![0, 1],
+                    local: vec![[0.0, 0.0], [self.l, 0.0]],
+                    masses: vec![MassElement {
+                        mass: self.m,
+                        com: [self.r, 0.0],
+                        inertia: self.i,
+                    }],
+                    driven: true,
+                }],
+                footplate: 1,
+                gravity: G,
+            }
+        }
+        fn pose(&self, q: f64) -> Result<Pose<f64>, LinkageError> {
+            let (s, c) = q.sin_cos();
+            Ok(Pose {
+                q,
+                points: vec![[0.0, 0.0], [self.l * c, self.l * s]],
+                link_angles: vec![q],
+                coms: vec![[self.r * c, self.r * s]],
+                names: self.point_names(),
+            })
+        }
+        fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
+            if !q.is_finite() {
+                return Err(LinkageError::NonFinite {
+                    name: "q",
+                    value: q,
+                });
+            }
+            let (s, c) = q.sin_cos();
+            let d11 = self.i + self.m * self.r * self.r;
+            Ok(Terms {
+                d11,
+                dd11: 0.0,
+                c11: 0.0,
+                g: self.m * G * self.r * c,
+                potential: self.m * G * self.r * s,
+                kinetic: 0.5 * d11 * qd * qd,
+                footplate: [self.l * c, self.l * s],
+                jacobian: [-self.l * s, self.l * c],
+                jacobian_dq: [-self.l * c, -self.l * s],
+            })
+        }
+        fn wrist_ik(&self, wrist: [f64; 2]) -> Result<[IkSolution<f64>; 2], LinkageError> {
+            Err(LinkageError::OutOfReach {
+                x: wrist[0],
+                y: wrist[1],
+                point: "O1",
+                reason: "the test pendulum has no wrist dyad".into(),
+            })
+        }
+    }
+
+    type D = Dual2_64;
+
+    fn dyad(a: [D; 2], la: f64, b: [D; 2], lb: f64, side: Side) -> Option<[D; 2]> {
+        let dx = b[0] - a[0];
+        let dy = b[1] - a[1];
+        let d2 = dx * dx + dy * dy;
+        let d = d2.sqrt();
+        let along = (d2 + la * la - lb * lb) / (d * 2.0);
+        let h2 = -(along * along) + la * la;
+        if h2.re < 0.0 {
+            return None;
+        }
+        let h = h2.sqrt();
+        let (ex, ey) = (dx / d, dy / d);
+        let sg = match side {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        };
+        Some([
+            a[0] + ex * along - ey * h * sg,
+            a[1] + ey * along + ex * h * sg,
+        ])
+    }
+
+    fn datan2(y: D, x: D) -> D {
+        super::datan2(y, x)
+    }
+
+    /// The seed gait trainer written by hand (SI units): crank O0-O1, coupler O1-O2 with the
+    /// footplate arm O2-O3 at -54 deg, rocker O4-O2, wrist O2 right of O1 -> O4.
+    pub struct FourBarModel {
+        pub l1: f64,
+        pub l2: f64,
+        pub l3: f64,
+        pub l4: f64,
+        pub o4: [f64; 2],
+        pub arm: f64,
+    }
+
+    impl Default for FourBarModel {
+        fn default() -> Self {
+            Self {
+                l1: 0.185,
+                l2: 0.438,
+                l3: 0.176,
+                l4: 0.454,
+                o4: [0.5475, 0.330],
+                arm: (-54.0f64).to_radians(),
+            }
+        }
+    }
+
+    /// World positions O0, O1, O4, O2, O3, coupler and rocker angles, COMs.
+    struct Kin {
+        pts: [[D; 2]; 5],
+        angles: [D; 3],
+        coms: [[D; 2]; 4],
+    }
+
+    impl FourBarModel {
+        fn masses(&self) -> [(f64, f64); 4] {
+            [(7.7, 0.1318), (1.7, 0.0275), (0.8, 0.00223), (2.4, 0.04172)]
+        }
+        fn kin(&self, q: D) -> Result<Kin, LinkageError> {
+            let z = D::from(0.0);
+            let o0 = [z, z];
+            let (s, c) = (q.re.sin(), q.re.cos());
+            // sin/cos on the dual: derivative chain by hand.
+            let sq = D::new(s, c * q.v1, -s * q.v1 * q.v1 + c * q.v2);
+            let cq = D::new(c, -s * q.v1, -c * q.v1 * q.v1 - s * q.v2);
+            let o1 = [cq * self.l1, sq * self.l1];
+            let o4 = [D::from(self.o4[0]), D::from(self.o4[1])];
+            let o2 =
+                dyad(o1, self.l2, o4, self.l4, Side::Right).ok_or(LinkageError::NoClosure {
+                    q: q.re,
+                    point: "O2",
+                    reason: "do not meet",
+                })?;
+            let phi_c = datan2(o2[1] - o1[1], o2[0] - o1[0]);
+            let phi_r = datan2(o2[1] - o4[1], o2[0] - o4[0]);
+            let (ca, sa) = (self.arm.cos(), self.arm.sin());
+            let ux = (o2[0] - o1[0]) / self.l2;
+            let uy = (o2[1] - o1[1]) / self.l2;
+            let ax = ux * ca - uy * sa;
+            let ay = ux * sa + uy * ca;
+            let o3 = [o2[0] + ax * self.l3, o2[1] + ay * self.l3];
+            let mid = |p: [D; 2], r: [D; 2]| [(p[0] + r[0]) * 0.5, (p[1] + r[1]) * 0.5];
+            Ok(Kin {
+                pts: [o0, o1, o4, o2, o3],
+                angles: [q, phi_c, phi_r],
+                coms: [o0, mid(o1, o2), mid(o2, o3), mid(o4, o2)],
+            })
+        }
+    }
+
+    impl Model for FourBarModel {
+        fn name(&self) -> &'static str {
+            "TestFourBar"
+        }
+        fn point_names(&self) -> &'static [&'static str] {
+            &["O0", "O1", "O4", "O2", "O3"]
+        }
+        fn source(&self) -> &'static str {
+            "hand-written test four-bar"
+        }
+        fn terms_op_counts(&self) -> OpCounts {
+            OpCounts::default()
+        }
+        fn footplate_name(&self) -> &'static str {
+            "O3"
+        }
+        fn wrist_name(&self) -> &'static str {
+            "O2"
+        }
+        fn mechanism(&self) -> Mechanism {
+            let m = self.masses();
+            let arm = [self.l2 + self.l3 * self.arm.cos(), self.l3 * self.arm.sin()];
+            Mechanism {
+                name: "TestFourBar",
+                points: vec![
+                    PointDef {
+                        name: "O0",
+                        kind: PointKind::Ground { at: [0.0, 0.0] },
+                    },
+                    PointDef {
+                        name: "O1",
+                        kind: PointKind::Crank {
+                            pivot: 0,
+                            length: self.l1,
+                        },
+                    },
+                    PointDef {
+                        name: "O4",
+                        kind: PointKind::Ground { at: self.o4 },
+                    },
+                    PointDef {
+                        name: "O2",
+                        kind: PointKind::Dyad {
+                            a: 1,
+                            length_a: self.l2,
+                            b: 2,
+                            length_b: self.l4,
+                            side: Side::Right,
+                        },
+                    },
+                    PointDef {
+                        name: "O3",
+                        kind: PointKind::Rigid { link: 1 },
+                    },
+                ],
+                links: vec![
+                    LinkDef {
+                        name: "crank",
+                        points: vec![0, 1],
+                        local: vec![[0.0, 0.0], [self.l1, 0.0]],
+                        masses: vec![MassElement {
+                            mass: m[0].0,
+                            com: [0.0, 0.0],
+                            inertia: m[0].1,
+                        }],
+                        driven: true,
+                    },
+                    LinkDef {
+                        name: "coupler",
+                        points: vec![1, 3, 4],
+                        local: vec![[0.0, 0.0], [self.l2, 0.0], arm],
+                        masses: vec![
+                            MassElement {
+                                mass: m[1].0,
+                                com: [self.l2 / 2.0, 0.0],
+                                inertia: m[1].1,
+                            },
+                            MassElement {
+                                mass: m[2].0,
+                                com: [(self.l2 + arm[0]) / 2.0, arm[1] / 2.0],
+                                inertia: m[2].1,
+                            },
+                        ],
+                        driven: false,
+                    },
+                    LinkDef {
+                        name: "rocker",
+                        points: vec![2, 3],
+                        local: vec![[0.0, 0.0], [self.l4, 0.0]],
+                        masses: vec![MassElement {
+                            mass: m[3].0,
+                            com: [self.l4 / 2.0, 0.0],
+                            inertia: m[3].1,
+                        }],
+                        driven: false,
+                    },
+                ],
+                footplate: 4,
+                gravity: G,
+            }
+        }
+        fn pose(&self, q: f64) -> Result<Pose<f64>, LinkageError> {
+            let k = self.kin(D::from(q))?;
+            let re = |p: [D; 2]| [p[0].re, p[1].re];
+            Ok(Pose {
+                q,
+                points: k.pts.iter().map(|&p| re(p)).collect(),
+                link_angles: k.angles.iter().map(|a| a.re).collect(),
+                coms: k.coms.iter().map(|&p| re(p)).collect(),
+                names: self.point_names(),
+            })
+        }
+        fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
+            let k = self.kin(D::new(q, 1.0, 0.0))?;
+            let m = self.masses();
+            // Body angle of each mass element: crank, coupler, coupler, rocker.
+            let ang = [k.angles[0], k.angles[1], k.angles[1], k.angles[2]];
+            let (mut d11, mut dd11, mut g, mut p) = (0.0, 0.0, 0.0, 0.0);
+            for i in 0..4 {
+                let (mass, inertia) = m[i];
+                let c = k.coms[i];
+                let a = ang[i];
+                d11 += mass * (c[0].v1 * c[0].v1 + c[1].v1 * c[1].v1) + inertia * a.v1 * a.v1;
+                dd11 += 2.0 * mass * (c[0].v1 * c[0].v2 + c[1].v1 * c[1].v2)
+                    + 2.0 * inertia * a.v1 * a.v2;
+                g += mass * G * c[1].v1;
+                p += mass * G * c[1].re;
+            }
+            let f = k.pts[4];
+            Ok(Terms {
+                d11,
+                dd11,
+                c11: 0.5 * dd11 * qd,
+                g,
+                potential: p,
+                kinetic: 0.5 * d11 * qd * qd,
+                footplate: [f[0].re, f[1].re],
+                jacobian: [f[0].v1, f[1].v1],
+                jacobian_dq: [f[0].v2, f[1].v2],
+            })
+        }
+        fn wrist_ik(&self, w: [f64; 2]) -> Result<[IkSolution<f64>; 2], LinkageError> {
+            let off = ((w[0] - self.o4[0]).hypot(w[1] - self.o4[1]) - self.l4).abs();
+            if off > 1e-9 {
+                return Err(LinkageError::OutOfReach {
+                    x: w[0],
+                    y: w[1],
+                    point: "O2",
+                    reason: format!("{off} m off the rocker arc"),
+                });
+            }
+            let o0 = [D::from(0.0), D::from(0.0)];
+            let wd = [D::from(w[0]), D::from(w[1])];
+            let mut out = Vec::new();
+            for side in [Side::Left, Side::Right] {
+                let tip = dyad(o0, self.l1, wd, self.l2, side).ok_or_else(|| {
+                    LinkageError::OutOfReach {
+                        x: w[0],
+                        y: w[1],
+                        point: "O2",
+                        reason: "the crank circle and the coupler circle do not meet".into(),
+                    }
+                })?;
+                out.push(IkSolution {
+                    branch: side,
+                    q: tip[1].re.atan2(tip[0].re),
+                });
+            }
+            Ok([out[0], out[1]])
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_models::FourBarModel;
+    use super::*;
+
+    /// Checks `qd` and `qdd` of `traj` against central differences of `q` and `qd` at `t`.
+    ///
+    /// Step `h`: the truncation error of a central difference is `h^2 q''' / 6` and the
+    /// rounding error `eps |q| / h`; the tolerance `tol` is set per call from these.
+    fn check_derivatives(traj: &dyn Trajectory, t: f64, h: f64, tol: f64) {
+        let a = traj.sample(t - h).unwrap();
+        let b = traj.sample(t + h).unwrap();
+        let m = traj.sample(t).unwrap();
+        let qd_fd = (b.q - a.q) / (2.0 * h);
+        let qdd_fd = (b.qd - a.qd) / (2.0 * h);
+        assert!(
+            (qd_fd - m.qd).abs() <= tol * (1.0 + m.qd.abs()),
+            "t = {t}: qd = {} but central difference {qd_fd}",
+            m.qd
+        );
+        assert!(
+            (qdd_fd - m.qdd).abs() <= tol * (1.0 + m.qdd.abs()),
+            "t = {t}: qdd = {} but central difference {qdd_fd}",
+            m.qdd
+        );
+    }
+
+    #[test]
+    fn polynomial_segments_meet_their_boundary_conditions() {
+        let c = PolySegment::cubic(0.2, 1.0, -0.5, 0.3, 0.8).unwrap();
+        let (a, b) = (c.sample(0.0).unwrap(), c.sample(0.8).unwrap());
+        assert!((a.q - 0.2).abs() < 1e-14 && (a.qd - 1.0).abs() < 1e-13);
+        assert!((b.q + 0.5).abs() < 1e-14 && (b.qd - 0.3).abs() < 1e-13);
+
+        let start = JointSample {
+            q: 0.1,
+            qd: -0.4,
+            qdd: 2.0,
+        };
+        let end = JointSample {
+            q: 1.3,
+            qd: 0.7,
+            qdd: -1.0,
+        };
+        let p = PolySegment::quintic(start, end, 1.5).unwrap();
+        for (got, want) in [
+            (p.sample(0.0).unwrap(), start),
+            (p.sample(1.5).unwrap(), end),
+        ] {
+            assert!((got.q - want.q).abs() < 1e-13);
+            assert!((got.qd - want.qd).abs() < 1e-12);
+            assert!((got.qdd - want.qdd).abs() < 1e-11);
+        }
+        let r = PolySegment::quintic_rest(0.0, 1.0, 2.0).unwrap();
+        let mid = r.sample(1.0).unwrap();
+        assert!((mid.q - 0.5).abs() < 1e-15 && mid.qdd.abs() < 1e-14);
+    }
+
+    #[test]
+    fn polynomial_derivatives_match_central_differences() {
+        // Polynomials of degree <= 5 with h = 1e-4: truncation ~ h^2 |q'''| ~ 1e-7, rounding
+        // ~ 1e-16 / 1e-4 = 1e-12; tolerance 1e-6 relative.
+        let segs: Vec<Box<dyn Trajectory>> = vec![
+            Box::new(PolySegment::cubic(0.2, 1.0, -0.5, 0.3, 0.8).unwrap()),
+            Box::new(PolySegment::quintic_rest(-1.0, 2.0, 1.2).unwrap()),
+        ];
+        for s in &segs {
+            for k in 1..10 {
+                check_derivatives(s.as_ref(), s.duration() * k as f64 / 10.0, 1e-4, 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn revolutions_cover_whole_turns_and_are_smooth() {
+        let c = Revolutions::constant(0.3, 2.0, DEFAULT_CYCLE_TIME, Direction::Cw).unwrap();
+        assert!((c.duration() - 3.6).abs() < 1e-15);
+        let end = c.sample(3.6).unwrap();
+        assert!((end.q - (0.3 - 2.0 * TAU)).abs() < 1e-12);
+        assert!((end.qd + TAU / 1.8).abs() < 1e-12 && end.qdd == 0.0);
+
+        let r = Revolutions::ramped(0.0, 3.0, 1.8, 0.9, Direction::Ccw).unwrap();
+        assert!((r.duration() - (3.0 * 1.8 + 0.9)).abs() < 1e-12);
+        let (a, b) = (r.sample(0.0).unwrap(), r.sample(r.duration()).unwrap());
+        assert_eq!((a.q, a.qd, a.qdd), (0.0, 0.0, 0.0));
+        assert!((b.q - 3.0 * TAU).abs() < 1e-12, "end {}", b.q);
+        assert!(b.qd.abs() < 1e-12 && b.qdd.abs() < 1e-12);
+        // Continuity across the phase boundaries (ramp end 0.9 s, cruise end 5.4 s).
+        for tb in [0.9, 5.4] {
+            let (u, v) = (r.sample(tb - 1e-9).unwrap(), r.sample(tb + 1e-9).unwrap());
+            assert!((u.q - v.q).abs() < 1e-8 && (u.qd - v.qd).abs() < 1e-7);
+            assert!((u.qdd - v.qdd).abs() < 1e-6);
+        }
+        for k in 1..40 {
+            check_derivatives(&r, r.duration() * k as f64 / 40.0, 1e-4, 1e-5);
+        }
+        assert!(matches!(
+            Revolutions::ramped(0.0, 1.0, 1.8, 2.0, Direction::Ccw),
+            Err(TrajectoryError::Infeasible { .. })
+        ));
+    }
+
+    #[test]
+    fn sampling_outside_the_span_is_an_error() {
+        let c = PolySegment::cubic_rest(0.0, 1.0, 1.0).unwrap();
+        assert_eq!(
+            c.sample(1.5),
+            Err(TrajectoryError::OutOfRange {
+                t: 1.5,
+                duration: 1.0
+            })
+        );
+        assert!(matches!(
+            c.sample(f64::NAN),
+            Err(TrajectoryError::NonFinite { name: "t", .. })
+        ));
+        assert_eq!(
+            PolySegment::cubic_rest(0.0, 1.0, 0.0),
+            Err(TrajectoryError::NotPositive {
+                name: "duration",
+                value: 0.0
+            })
+        );
+        let h = Hold::new(c, 2.0).unwrap();
+        let s = h.sample(1.7).unwrap();
+        assert_eq!((s.q, s.qd, s.qdd), (1.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn dead_centres_are_where_crank_and_coupler_are_collinear() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        let (l1, l2) = (m.l1, m.l2);
+        for (q, dist) in [(dc.extended, l1 + l2), (dc.folded, l2 - l1)] {
+            let pose = m.pose(q).unwrap();
+            let w = pose.point("O2").unwrap();
+            assert!((w[0].hypot(w[1]) - dist).abs() < 1e-12, "q = {q}");
+            // The rocker stops there: its angle is stationary in q (central difference,
+            // h = 1e-5: O(h^2) = 1e-10 truncation, ~1e-11 rounding).
+            let rocker = |q: f64| m.pose(q).unwrap().link_angles[2];
+            let h = 1e-5;
+            assert!(((rocker(q + h) - rocker(q - h)) / (2.0 * h)).abs() < 1e-6);
+        }
+        // GaitTrainer numbers (hand calculation in the review notes): folded near 176.6 deg,
+        // extended near -11.5 deg.
+        assert!(
+            (dc.folded.to_degrees() - 176.6).abs() < 0.2,
+            "{}",
+            dc.folded.to_degrees()
+        );
+        assert!(dc.extended.to_degrees() < 0.0 && dc.extended.to_degrees() > -20.0);
+    }
+
+    #[test]
+    fn the_test_four_bar_is_self_consistent() {
+        // The fixture's terms against central differences of its own pose/potential (h = 1e-6,
+        // tolerance 1e-6 relative: O(h^2) truncation, 1e-10 rounding).
+        let m = FourBarModel::default();
+        let h = 1e-6;
+        for k in 0..12 {
+            let q = -3.0 + 0.5 * k as f64;
+            let t = m.terms(q, 0.7).unwrap();
+            let (a, b) = (m.terms(q - h, 0.0).unwrap(), m.terms(q + h, 0.0).unwrap());
+            assert!(
+                ((b.potential - a.potential) / (2.0 * h) - t.g).abs() < 1e-6 * (1.0 + t.g.abs())
+            );
+            assert!(((b.d11 - a.d11) / (2.0 * h) - t.dd11).abs() < 1e-6 * (1.0 + t.dd11.abs()));
+            for i in 0..2 {
+                let fd = (b.footplate[i] - a.footplate[i]) / (2.0 * h);
+                assert!((fd - t.jacobian[i]).abs() < 1e-7);
+            }
+            let pose = m.pose(q).unwrap();
+            let sols = m.wrist_ik(pose.point("O2").unwrap()).unwrap();
+            assert!(sols.iter().any(|s| wrap(s.q - q).abs() < 1e-9));
+        }
+    }
+
+    #[test]
+    fn e2_plan_starts_at_q0_and_ends_at_the_folded_dead_centre() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        let plan = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
+        assert_eq!(plan.end_dead_centre(), Some(DeadCentreKind::Folded));
+        let a = plan.sample(0.0).unwrap();
+        assert!(a.q.abs() < 1e-12 && a.qd.abs() < 1e-12 && a.qdd.is_finite());
+        let b = plan.sample(1.0).unwrap();
+        assert!(
+            wrap(b.q - dc.folded).abs() < 1e-12,
+            "{} vs {}",
+            b.q,
+            dc.folded
+        );
+        assert!((plan.end_q() - b.q).abs() < 1e-15);
+        // The wrist x is the rest-to-rest cubic and the wrist stays on the rocker arc.
+        let w0 = m.pose(0.0).unwrap().point("O2").unwrap();
+        let wt = m.pose(dc.folded).unwrap().point("O2").unwrap();
+        for k in 0..=20 {
+            let t = k as f64 / 20.0;
+            let w = plan.wrist(t).unwrap();
+            let x = w0[0] + (wt[0] - w0[0]) * (3.0 * t * t - 2.0 * t * t * t);
+            assert!((w.position[0] - x).abs() < 1e-12);
+            let c = m.o4;
+            assert!(((w.position[0] - c[0]).hypot(w.position[1] - c[1]) - m.l4).abs() < 1e-12);
+            // The planned crank angle reproduces the planned wrist through the model's pose.
+            let s = plan.sample(t).unwrap();
+            let wm = m.pose(s.q).unwrap().point("O2").unwrap();
+            assert!((wm[0] - w.position[0]).abs() < 1e-11 && (wm[1] - w.position[1]).abs() < 1e-11);
+        }
+        let wend = plan.wrist(1.0).unwrap();
+        assert!(wend.velocity[0].abs() < 1e-12 && wend.velocity[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn e2_plan_derivatives_match_central_differences_and_the_model() {
+        let m = FourBarModel::default();
+        let plan = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
+        // Interior points and points close to the dead-centre end. h = 1e-5: truncation
+        // ~ h^2 |q'''| / 6 (|q'''| up to ~1e3 rad/s^3 here) ~ 1e-8, rounding ~ 1e-16 / 1e-5;
+        // tolerance 1e-5 relative.
+        for t in [0.05, 0.2, 0.4, 0.6, 0.8, 0.9, 0.95, 0.99, 0.999, 0.9999] {
+            check_derivatives(&plan, t, 1e-5, 1e-5);
+        }
+        // Against the model: planned wrist velocity = (dw/dq)(q) qd, with dw/dq from central
+        // differences of the model's pose (h = 1e-6, O(h^2) truncation).
+        for t in [0.1, 0.5, 0.9] {
+            let s = plan.sample(t).unwrap();
+            let w = plan.wrist(t).unwrap();
+            let h = 1e-6;
+            let p = |q: f64| m.pose(q).unwrap().point("O2").unwrap();
+            let (a, b) = (p(s.q - h), p(s.q + h));
+            for i in 0..2 {
+                let v = (b[i] - a[i]) / (2.0 * h) * s.qd;
+                assert!(
+                    (v - w.velocity[i]).abs() < 1e-7,
+                    "t = {t}: {v} vs {}",
+                    w.velocity[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn e2_rate_and_acceleration_stay_finite_and_continuous_up_to_the_dead_centre() {
+        let m = FourBarModel::default();
+        let plan = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
+        let end = plan.sample(1.0).unwrap();
+        assert!(end.qd.is_finite() && end.qdd.is_finite());
+        // The crank passes the dead centre with a finite, non-zero rate.
+        assert!(end.qd.abs() > 0.5, "qd(T) = {}", end.qd);
+        // Continuity: |qd(T - h) - qd(T)| <= |qdd| h (1 + margin) and |qdd(T - h) - qdd(T)|
+        // shrinking like h; checked over six decades.
+        let mut prev = f64::INFINITY;
+        for k in 2..9 {
+            let h = 10f64.powi(-k);
+            let s = plan.sample(1.0 - h).unwrap();
+            assert!(
+                (s.qd - end.qd).abs() <= 2.0 * end.qdd.abs() * h + 1e-9,
+                "h = {h}"
+            );
+            let dqdd = (s.qdd - end.qdd).abs();
+            assert!(dqdd < 1e3 * h + 1e-7, "h = {h}: qdd jumps by {dqdd}");
+            assert!(dqdd <= prev + 1e-9);
+            prev = dqdd;
+            // Backward difference of q against qd at the very end.
+            let fd = (end.q - s.q) / h;
+            assert!(
+                (fd - end.qd).abs() <= end.qdd.abs() * h + 1e-6,
+                "h = {h}: {fd} vs {}",
+                end.qd
+            );
+        }
+    }
+
+    #[test]
+    fn plans_to_the_other_branch_or_from_a_dead_centre_are_rejected() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        // q = -1.5 rad lies on the other IK branch than q = 0 (which is between the extended
+        // and the folded dead centre, counter-clockwise).
+        assert!(matches!(
+            WristArcPlan::new(&m, 0.0, -1.5, 1.0),
+            Err(TrajectoryError::Infeasible { .. })
+        ));
+        assert!(matches!(
+            WristArcPlan::new(&m, dc.folded, 0.0, 1.0),
+            Err(TrajectoryError::Infeasible { .. })
+        ));
+        // A plan to the extended dead centre and a regular target also work.
+        let ext = WristArcPlan::new(&m, 1.0, dc.extended, 0.7).unwrap();
+        let e = ext.sample(0.7).unwrap();
+        assert!(wrap(e.q - dc.extended).abs() < 1e-12 && e.qd.is_finite() && e.qdd.is_finite());
+        check_derivatives(&ext, 0.69, 1e-5, 1e-5);
+        let reg = WristArcPlan::new(&m, 0.5, 2.0, 1.0).unwrap();
+        assert!((reg.sample(1.0).unwrap().q - 2.0).abs() < 1e-10);
+        check_derivatives(&reg, 0.5, 1e-5, 1e-5);
+    }
+}
