@@ -1,0 +1,18 @@
+// A four-bar whose coupler and rocker circles never meet: B stays 300..500 mm from D, coupler + rocker = 200 mm.
+use linkage_macros::linkage;
+
+linkage! {
+    pub M {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground A = (0, 0);
+        ground D = (400, 0);
+        crank B = about A, length 100;
+        dyad C = circle(B, 100) & circle(D, 100), left of B -> D;
+        footplate C;
+        body crank on A-B: mass 1.0, com at mid, inertia 0.01;
+        body coupler on B-C: mass 2.0, com at mid, inertia 0.02;
+        body rocker on D-C: mass 1.5, com at mid, inertia 0.01;
+    }
+}
+
+fn main() {}

@@ -1,0 +1,16 @@
+// A crank and a dyad, but the dyad is not joined to the crank tip.
+use linkage_macros::linkage;
+
+linkage! {
+    pub M {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground A = (0, 0);
+        ground D = (400, 0);
+        crank B = about A, length 100;
+        dyad C = circle(A, 350) & circle(D, 300), left of A -> D;
+        footplate C;
+        body crank on A-B: mass 1.0, com at mid, inertia 0.01;
+    }
+}
+
+fn main() {}
