@@ -18,7 +18,8 @@
 //!
 //! Checks that need more than one token (names, ranges, geometry) live in [`crate::model`].
 
-use proc_macro2::Span;
+use proc_macro2::{Span, TokenStream};
+use quote::ToTokens;
 use syn::parse::{Parse, ParseStream};
 use syn::{braced, parenthesized, Attribute, Ident, Token, Visibility};
 
@@ -64,7 +65,10 @@ pub struct ModelAst {
 #[derive(Clone, Debug)]
 pub struct Num {
     pub value: f64,
-    pub span: Span,
+    /// The tokens as written (`-` and the literal), for errors that underline all of them.
+    pub tokens: TokenStream,
+    /// The number as written.
+    pub text: String,
     /// `Some(name)` for `param(name = value)`.
     pub param: Option<Ident>,
 }
@@ -169,25 +173,27 @@ impl Parse for ModelAst {
     }
 }
 
-fn literal(input: ParseStream) -> syn::Result<(f64, Span)> {
+/// A possibly negative numeric literal: its value, tokens and text.
+fn literal(input: ParseStream) -> syn::Result<(f64, TokenStream, String)> {
+    let mut tokens = TokenStream::new();
     let negative = input.peek(Token![-]);
-    let minus_span = if negative {
-        Some(input.parse::<Token![-]>()?.span)
-    } else {
-        None
-    };
+    if negative {
+        input.parse::<Token![-]>()?.to_tokens(&mut tokens);
+    }
     let lookahead = input.lookahead1();
-    let (value, span) = if lookahead.peek(syn::LitFloat) {
+    let (value, text) = if lookahead.peek(syn::LitFloat) {
         let lit: syn::LitFloat = input.parse()?;
-        (lit.base10_parse::<f64>()?, lit.span())
+        lit.to_tokens(&mut tokens);
+        (lit.base10_parse::<f64>()?, lit.to_string())
     } else if lookahead.peek(syn::LitInt) {
         let lit: syn::LitInt = input.parse()?;
-        (lit.base10_parse::<f64>()?, lit.span())
+        lit.to_tokens(&mut tokens);
+        (lit.base10_parse::<f64>()?, lit.to_string())
     } else {
         return Err(lookahead.error());
     };
-    let span = minus_span.and_then(|m| m.join(span)).unwrap_or(span);
-    Ok((if negative { -value } else { value }, span))
+    let text = if negative { format!("-{text}") } else { text };
+    Ok((if negative { -value } else { value }, tokens, text))
 }
 
 impl Parse for Num {
@@ -198,17 +204,19 @@ impl Parse for Num {
             parenthesized!(inner in input);
             let name: Ident = inner.parse()?;
             inner.parse::<Token![=]>()?;
-            let (value, span) = literal(&inner)?;
+            let (value, tokens, text) = literal(&inner)?;
             return Ok(Num {
                 value,
-                span,
+                tokens,
+                text,
                 param: Some(name),
             });
         }
-        let (value, span) = literal(input)?;
+        let (value, tokens, text) = literal(input)?;
         Ok(Num {
             value,
-            span,
+            tokens,
+            text,
             param: None,
         })
     }

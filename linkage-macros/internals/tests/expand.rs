@@ -57,7 +57,7 @@ fn errors_come_with_a_fallback_struct() {
     .to_string();
     assert!(out.contains("compile_error"), "{out}");
     assert!(
-        out.contains("a crank length must be positive, found -1"),
+        out.contains("a crank length must be positive, found `-1`"),
         "{out}"
     );
     assert!(out.contains("struct Broken"), "{out}");

@@ -112,6 +112,8 @@ pub struct Model {
     pub footplate: usize,
     /// The dyad point joined to the crank tip, with the crank tip's circle first.
     pub wrist: Wrist,
+    /// The length unit the file is written in and its size in metres, for messages.
+    pub length_unit: (&'static str, f64),
 }
 
 /// The wrist: a dyad point with one circle about the crank tip and one about a ground point.
@@ -136,6 +138,16 @@ impl Errors {
         self.0.push(syn::Error::new(span, message));
     }
 
+    /// An error underlining every token of `tokens` (e.g. `-350`, `A-C`).
+    pub fn push_spanned(&mut self, tokens: impl quote::ToTokens, message: impl std::fmt::Display) {
+        self.0.push(syn::Error::new_spanned(tokens, message));
+    }
+
+    /// Whether any error has been recorded.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
     /// `Err` with every collected error combined, or `Ok` if there were none.
     pub fn finish(self) -> syn::Result<()> {
         let mut iter = self.0.into_iter();
@@ -152,6 +164,7 @@ impl Errors {
 /// Conversion factors to SI from the units a file declares.
 struct Units {
     length: f64,
+    length_name: &'static str,
     angle: f64,
     mass: f64,
     inertia: f64,
@@ -161,6 +174,7 @@ impl Units {
     fn from_items(items: &[Item], errors: &mut Errors) -> Units {
         let mut units = Units {
             length: 1.0,
+            length_name: "m",
             angle: 1.0,
             mass: 1.0,
             inertia: 1.0,
@@ -210,6 +224,13 @@ impl Units {
                 if let Some((slot, f)) = factor {
                     *slot = f;
                 }
+                if u.quantity == "length" {
+                    units.length_name = match u.unit.to_string().as_str() {
+                        "cm" => "cm",
+                        "mm" => "mm",
+                        _ => "m",
+                    };
+                }
             }
         }
         units
@@ -237,24 +258,34 @@ impl Numbers<'_> {
             Range::Positive => num.value > 0.0,
             Range::NonNegative => num.value >= 0.0,
         };
-        if !ok || !num.value.is_finite() {
-            let need = match range {
-                Range::Positive => "positive",
-                Range::NonNegative => "non-negative",
-                Range::Any => "finite",
-            };
-            self.errors.push(
-                num.span,
-                format!("{what} must be {need}, found {}", num.value),
+        let need = match range {
+            Range::Positive => "positive",
+            Range::NonNegative => "non-negative",
+            Range::Any => "finite",
+        };
+        if !num.value.is_finite() {
+            self.errors.push_spanned(
+                &num.tokens,
+                format!(
+                    "{what} must be finite, found `{}` (too large for f64)",
+                    num.text
+                ),
+            );
+        } else if !ok {
+            self.errors.push_spanned(
+                &num.tokens,
+                format!("{what} must be {need}, found `{}`", num.text),
             );
         }
         let si = num.value * factor;
         match &num.param {
             None => Value::Const(si),
             Some(name) => {
-                if self.params.iter().any(|p| p.name == *name) {
+                if let Some(first) = self.params.iter().find(|p| p.name == *name) {
                     self.errors
                         .push(name.span(), format!("duplicate parameter name `{name}`"));
+                    self.errors
+                        .push(first.name.span(), format!("`{name}` is first defined here"));
                 }
                 self.params.push(Param {
                     name: name.clone(),
@@ -348,10 +379,8 @@ impl Model {
                 _ => continue,
             };
             if let Some((first, _)) = defs.iter().find(|(n, _)| *n == name) {
-                errors.push(
-                    name.span(),
-                    format!("duplicate point name `{name}` (first defined at `{first}`)"),
-                );
+                errors.push(name.span(), format!("duplicate point name `{name}`"));
+                errors.push(first.span(), format!("`{name}` is first defined here"));
                 continue;
             }
             defs.push((name, pending));
@@ -371,10 +400,19 @@ impl Model {
 
         // Construction order: a depth-first topological sort that reports cycles.
         let mut order = Vec::new();
-        let mut state = vec![0u8; defs.len()]; // 0 new, 1 on the stack, 2 done
+        let mut state = vec![0u8; defs.len()]; // 0 new, 1 on the stack, 2 done, 3 in a cycle
+        let mut stack = Vec::new();
         let mut unresolved = false;
         for start in 0..defs.len() {
-            visit(start, &defs, &index_of, &mut state, &mut order, &mut errors);
+            visit(
+                start,
+                &defs,
+                &index_of,
+                &mut state,
+                &mut stack,
+                &mut order,
+                &mut errors,
+            );
         }
         for (_, pending) in &defs {
             for dep in pending.dependencies() {
@@ -419,10 +457,13 @@ impl Model {
                                 format!("the crank must turn about a ground point; `{pivot}` is not one"),
                             );
                         }
-                        if links.iter().any(|l| l.driven) {
+                        if let Some(first) = links.iter().find(|l| l.driven) {
                             numbers.errors.push(
                                 name.span(),
-                                "a one-degree-of-freedom model has exactly one crank",
+                                format!(
+                                    "a one-degree-of-freedom model has exactly one crank, and `{}` is already it",
+                                    points[first.points[1]].name
+                                ),
                             );
                         }
                         links.push(Link {
@@ -470,7 +511,9 @@ impl Model {
                                     SideAst::Left => Side::Left,
                                     SideAst::Right => Side::Right,
                                 };
-                                if br.from == **a && br.to == **b {
+                                if ia == ib || (br.from == **a && br.to == **b) {
+                                    // (With a shared centre the line is undefined; that error
+                                    // is already reported.)
                                     side
                                 } else if br.from == **b && br.to == **a {
                                     match side {
@@ -570,7 +613,8 @@ impl Model {
             found
         };
 
-        // Bodies.
+        // Bodies. Messages name links as the file would (`A-B`), not by body names given so far.
+        let default_names: Vec<String> = links.iter().map(|l| l.name.clone()).collect();
         let mut body_links: HashMap<String, (usize, Span)> = HashMap::new();
         for item in &ast.items {
             let Item::Body {
@@ -606,8 +650,8 @@ impl Model {
                 .iter()
                 .position(|l| l.points.contains(&f) && l.points.contains(&t))
             else {
-                numbers.errors.push(
-                    from.span(),
+                numbers.errors.push_spanned(
+                    quote::quote!(#from #to),
                     format!("no link carries both `{from}` and `{to}`: a body must sit on one rigid link"),
                 );
                 continue;
@@ -634,8 +678,8 @@ impl Model {
                     numbers.errors.push(
                         name.span(),
                         format!(
-                            "body `{name}` is split over two links (`{}` and `{}`)",
-                            links[other].name, links[link].name
+                            "body `{name}` is on two links, `{}` and `{}`: a body must sit on one rigid link",
+                            default_names[other], default_names[link]
                         ),
                     );
                     continue;
@@ -684,13 +728,25 @@ impl Model {
                 );
                 None
             }
-            [_, second, ..] => {
-                errors.push(second.span(), "a model has one footplate point");
+            [first, second, ..] => {
+                errors.push(
+                    second.span(),
+                    format!("a model has one footplate point, and `{first}` is already it"),
+                );
                 None
             }
         };
 
-        let wrist = if resolved {
+        let has_crank = links.iter().any(|l| l.driven);
+        if resolved && !has_crank {
+            errors.push(
+                ast.name.span(),
+                format!("model `{}` has no crank", ast.name),
+            );
+        }
+        // The wrist is looked for only in an otherwise sound model: a broken dyad or a missing
+        // crank would make its absence a follow-on error.
+        let wrist = if resolved && has_crank && errors.is_empty() {
             let w = find_wrist(&points, &wrist_candidates);
             if w.is_none() {
                 errors.push(
@@ -702,12 +758,6 @@ impl Model {
         } else {
             None
         };
-        if resolved && !links.iter().any(|l| l.driven) {
-            errors.push(
-                ast.name.span(),
-                format!("model `{}` has no crank", ast.name),
-            );
-        }
         errors.finish()?;
         let model = Model {
             attrs: ast.attrs.clone(),
@@ -719,9 +769,24 @@ impl Model {
             links,
             footplate: footplate.expect("checked above"),
             wrist: wrist.expect("checked above"),
+            length_unit: (units.length_name, units.length),
         };
         check::assembly(&model)?;
         Ok(model)
+    }
+
+    /// A length in the file's unit, with the parameter name if it is one (`438 mm`,
+    /// `438 mm (parameter l2)`).
+    pub fn describe_length(&self, v: Value) -> String {
+        let (unit, metres) = self.length_unit;
+        let shown = format!(
+            "{} {unit}",
+            round_for_display(self.default_value(v) / metres)
+        );
+        match v {
+            Value::Const(_) => shown,
+            Value::Param(p) => format!("{shown} (parameter `{}`)", self.params[p].name),
+        }
     }
 
     /// The value of `v` with every parameter at its default.
@@ -731,6 +796,15 @@ impl Model {
             Value::Param(p) => self.params[p].default,
         }
     }
+}
+
+/// A number rounded to 9 significant digits, so that unit conversions print as written.
+pub fn round_for_display(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(8 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
 }
 
 fn find_wrist(points: &[Point], candidates: &[usize]) -> Option<Wrist> {
@@ -766,30 +840,53 @@ fn find_wrist(points: &[Point], candidates: &[usize]) -> Option<Wrist> {
     })
 }
 
+/// Depth-first topological sort of the point definitions; a reference that closes a cycle is
+/// reported at the referring token with the whole cycle.
 fn visit(
     d: usize,
     defs: &[(&Ident, Pending)],
     index_of: &HashMap<String, usize>,
     state: &mut [u8],
+    stack: &mut Vec<usize>,
     order: &mut Vec<usize>,
     errors: &mut Errors,
 ) {
-    match state[d] {
-        2 => return,
-        1 => {
-            let name = defs[d].0;
-            errors.push(name.span(), format!("point `{name}` depends on itself"));
-            state[d] = 2;
-            return;
-        }
-        _ => {}
+    if state[d] != 0 {
+        return;
     }
     state[d] = 1;
+    stack.push(d);
     for dep in defs[d].1.dependencies() {
-        if let Some(&i) = index_of.get(&dep.to_string()) {
-            visit(i, defs, index_of, state, order, errors);
+        let Some(&i) = index_of.get(&dep.to_string()) else {
+            continue;
+        };
+        if state[i] == 1 {
+            let from = stack.iter().position(|&s| s == i).expect("on the stack");
+            let names: Vec<String> = stack[from..]
+                .iter()
+                .map(|&s| defs[s].0.to_string())
+                .collect();
+            let message = if names.len() == 1 {
+                format!("point `{dep}` depends on itself")
+            } else {
+                let listed: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+                format!(
+                    "points {} depend on each other ({} -> {})",
+                    listed.join(" and "),
+                    names.join(" -> "),
+                    names[0]
+                )
+            };
+            errors.push(dep.span(), message);
+            // Mark the cycle done so that it is reported once.
+            for &s in &stack[from..] {
+                state[s] = 3;
+            }
+        } else {
+            visit(i, defs, index_of, state, stack, order, errors);
         }
     }
+    stack.pop();
     if state[d] == 1 {
         state[d] = 2;
         order.push(d);

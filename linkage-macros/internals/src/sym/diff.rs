@@ -124,9 +124,10 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
-        /// Central differences with h = 1e-5 have truncation error ~ f''' h^2 / 6 ~ 1e-11 here
-        /// and rounding error ~ eps / h ~ 1e-11; 1e-8 leaves a wide margin yet catches any
-        /// wrong rule (those are O(1) off).
+        /// Central differences with h = 1e-5 have truncation error f''' h^2 / 6, and f''' of
+        /// this function reaches ~1e3 near x = 0 (where the atan2 turns fast): up to ~2e-8;
+        /// rounding adds ~eps / h ~ 1e-11. A tolerance of 1e-6 (1 + |f'|) leaves a margin yet
+        /// catches any wrong rule (those are O(1) off).
         #[test]
         fn derivatives_match_central_differences(x0 in -3.0..3.0f64, y0 in -3.0..3.0f64) {
             let mut g = Graph::new();
@@ -139,8 +140,9 @@ mod tests {
             let at = |g: &Graph, id, a: f64, b: f64| eval(g, &[id], &[a, b])[0];
             let fd_x = (at(&g, f, x0 + h, y0) - at(&g, f, x0 - h, y0)) / (2.0 * h);
             let fd_y = (at(&g, f, x0, y0 + h) - at(&g, f, x0, y0 - h)) / (2.0 * h);
-            prop_assert!((at(&g, dfx, x0, y0) - fd_x).abs() < 1e-8);
-            prop_assert!((at(&g, dfy, x0, y0) - fd_y).abs() < 1e-8);
+            let (ex, ey) = (at(&g, dfx, x0, y0), at(&g, dfy, x0, y0));
+            prop_assert!((ex - fd_x).abs() < 1e-6 * (1.0 + ex.abs()), "{} vs {}", ex, fd_x);
+            prop_assert!((ey - fd_y).abs() < 1e-6 * (1.0 + ey.abs()), "{} vs {}", ey, fd_y);
         }
     }
 }
