@@ -2,6 +2,23 @@
 //!
 //! Each model is a struct implementing [`linkage_runtime::Linkage`]; [`all`] lists them for
 //! code that picks one by name.
+//!
+//! ```
+//! use linkage_runtime::Linkage;
+//! use models::GaitTrainer;
+//!
+//! let m = GaitTrainer;
+//! let t = m.terms(0.3_f64, 2.0)?; // d11, dd11, c11, g, P, T, footplate, J, dJ/dq in one pass
+//! let tau = t.torque(2.0, 5.0, [0.0, -300.0]); // d11 qdd + c11 qd + g - J^T F
+//! let pose = m.pose(0.3_f64)?; // every point, link angle and centre of mass
+//! let [left, right] = m.wrist_ik(pose.point("O2").unwrap())?;
+//! assert!((left.q - 0.3).abs() < 1e-12 || (right.q - 0.3).abs() < 1e-12);
+//! // Dual numbers carry the exact derivative through the same code.
+//! let d = m.d11(linkage_runtime::num_dual::Dual64::new(0.3, 1.0))?;
+//! assert!((d.eps - t.dd11).abs() < 1e-12);
+//! assert!(tau.is_finite() && GaitTrainer::SOURCE.contains("fn terms"));
+//! # Ok::<(), linkage_runtime::LinkageError>(())
+//! ```
 
 use linkage_macros::linkage;
 use linkage_runtime::Model;

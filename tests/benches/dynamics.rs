@@ -1,0 +1,89 @@
+//! The generated single-pass dynamics against the two alternatives a user would otherwise
+//! have: the Newton-Euler formulation on the run-time mechanism, and finite differences of the
+//! generated kinematics.
+//!
+//! `cargo bench -p linkage-tests --bench dynamics`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use linkage_runtime::{inverse_dynamics, Linkage, Mechanism, Pose};
+use models::GaitTrainer;
+use std::hint::black_box;
+
+/// d11, dd11, g, J and dJ/dq from central differences of generated poses (what one would
+/// compute without symbolic derivatives), step 1e-5 rad.
+fn finite_difference_terms(m: &GaitTrainer, mech: &Mechanism, q: f64) -> [f64; 7] {
+    let h = 1e-5;
+    let poses: Vec<Pose<f64>> = [-2.0, -1.0, 0.0, 1.0, 2.0]
+        .iter()
+        .map(|k| m.pose(q + k * h).unwrap())
+        .collect();
+    let d11_at = |a: &Pose<f64>, b: &Pose<f64>, step: f64| {
+        let mut d11 = 0.0;
+        let mut e = 0;
+        for (k, link) in mech.links.iter().enumerate() {
+            let w = (b.link_angles[k] - a.link_angles[k]) / step;
+            for el in &link.masses {
+                let vx = (b.coms[e][0] - a.coms[e][0]) / step;
+                let vy = (b.coms[e][1] - a.coms[e][1]) / step;
+                d11 += el.mass * (vx * vx + vy * vy) + el.inertia * w * w;
+                e += 1;
+            }
+        }
+        d11
+    };
+    let height = |p: &Pose<f64>| {
+        let mut y = 0.0;
+        let mut e = 0;
+        for link in &mech.links {
+            for el in &link.masses {
+                y += el.mass * p.coms[e][1];
+                e += 1;
+            }
+        }
+        y * mech.gravity
+    };
+    let f = mech.footplate;
+    let d11 = d11_at(&poses[1], &poses[3], 2.0 * h);
+    let dd11 =
+        (d11_at(&poses[2], &poses[4], 2.0 * h) - d11_at(&poses[0], &poses[2], 2.0 * h)) / (2.0 * h);
+    let g = (height(&poses[3]) - height(&poses[1])) / (2.0 * h);
+    let jx = (poses[3].points[f][0] - poses[1].points[f][0]) / (2.0 * h);
+    let jy = (poses[3].points[f][1] - poses[1].points[f][1]) / (2.0 * h);
+    let djx =
+        (poses[3].points[f][0] - 2.0 * poses[2].points[f][0] + poses[1].points[f][0]) / (h * h);
+    let djy =
+        (poses[3].points[f][1] - 2.0 * poses[2].points[f][1] + poses[1].points[f][1]) / (h * h);
+    [d11, dd11, g, jx, jy, djx, djy]
+}
+
+fn bench(c: &mut Criterion) {
+    let m = GaitTrainer;
+    let mech = m.mechanism();
+    let (q, qd, qdd, f) = (0.7, 3.5, 12.0, [0.0, -300.0]);
+    let mut group = c.benchmark_group("gait_trainer");
+    group.bench_function("generated terms (f64)", |b| {
+        b.iter(|| m.terms(black_box(q), black_box(qd)).unwrap())
+    });
+    group.bench_function("generated terms (f32)", |b| {
+        b.iter(|| m.terms(black_box(q as f32), black_box(qd as f32)).unwrap())
+    });
+    group.bench_function("generated torque", |b| {
+        b.iter(|| {
+            m.torque(black_box(q), black_box(qd), black_box(qdd), black_box(f))
+                .unwrap()
+        })
+    });
+    group.bench_function("newton-euler torque", |b| {
+        b.iter(|| inverse_dynamics(&mech, black_box(q), black_box(qd), black_box(qdd), f).unwrap())
+    });
+    group.bench_function("finite differences of generated poses", |b| {
+        b.iter(|| finite_difference_terms(&m, &mech, black_box(q)))
+    });
+    group.bench_function("generated pose", |b| {
+        b.iter(|| m.pose(black_box(q)).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
