@@ -8,6 +8,8 @@
 //! - [`trajectory`]: crank reference motions (polynomial segments, the E2 wrist-arc plan to a
 //!   dead centre, full revolutions) and the dead-centre angles; [`control`]: PD, PD + gravity,
 //!   computed-torque and impedance controllers; [`mod@simulate`]: sampled-data forward simulation.
+//! - [`report`]: atomic CSV tables, SVG plots, an animated SVG of the linkage, summary tables.
+//! - [`study`]: experiments E1-E8 of the study (SPEC section 4), the toolkit's main job.
 
 mod linkage;
 mod mechanism;
@@ -16,7 +18,9 @@ mod real;
 pub mod chain;
 pub mod control;
 pub mod newton_euler;
+pub mod report;
 pub mod simulate;
+pub mod study;
 pub mod trajectory;
 
 pub use linkage::{IkSolution, Linkage, LinkageError, Model, OpCounts, Pose, Terms};
@@ -30,8 +34,8 @@ pub use control::{
     ComputedTorque, ControlError, Controller, EncoderFeedback, Impedance, Pd, PdGravity, ZeroTorque,
 };
 pub use simulate::{
-    simulate, ConstantForce, ExternalForce, LogSample, NoForce, SimConfig, SimulationError,
-    WithFootMass,
+    simulate, simulate_partial, ConstantForce, ExternalForce, LogSample, NoForce, PartialRun,
+    SimConfig, SimulationError, WithFootMass,
 };
 pub use trajectory::{
     dead_centres, Constant, DeadCentreKind, DeadCentres, Direction, FourBar, Hold, JointSample,

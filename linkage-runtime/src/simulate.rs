@@ -216,6 +216,42 @@ pub fn simulate(
     force: &dyn ExternalForce,
     config: &SimConfig,
 ) -> Result<Vec<LogSample>, SimulationError> {
+    let mut log = Vec::new();
+    run(plant, controller, reference, force, config, &mut log)?;
+    Ok(log)
+}
+
+/// A run that may have stopped early: the samples logged until it stopped, and why it stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartialRun {
+    /// Every sample logged before the run stopped (all of them if it completed).
+    pub log: Vec<LogSample>,
+    /// `None` if the run completed.
+    pub error: Option<SimulationError>,
+}
+
+/// [`simulate`], keeping the samples logged before a failure (for example up to a divergence, to
+/// show an unstable controller).
+pub fn simulate_partial(
+    plant: &dyn Model,
+    controller: &mut dyn Controller,
+    reference: &dyn Trajectory,
+    force: &dyn ExternalForce,
+    config: &SimConfig,
+) -> PartialRun {
+    let mut log = Vec::new();
+    let error = run(plant, controller, reference, force, config, &mut log).err();
+    PartialRun { log, error }
+}
+
+fn run(
+    plant: &dyn Model,
+    controller: &mut dyn Controller,
+    reference: &dyn Trajectory,
+    force: &dyn ExternalForce,
+    config: &SimConfig,
+    log: &mut Vec<LogSample>,
+) -> Result<(), SimulationError> {
     let bad = |name, value| Err(SimulationError::InvalidConfig { name, value });
     let rate = config.control_rate;
     if !(rate.is_finite() && rate > 0.0) {
@@ -267,7 +303,8 @@ pub fn simulate(
     check_state(0.0, q, qd)?;
 
     controller.reset();
-    let mut log = Vec::with_capacity(steps + 1);
+    log.clear();
+    log.reserve(steps + 1);
     for k in 0..=steps {
         let t = time(k);
         let r = sample(t)?;
@@ -316,7 +353,7 @@ pub fn simulate(
             check_state(ts + h, q, qd)?;
         }
     }
-    Ok(log)
+    Ok(())
 }
 
 /// A model with an extra point mass at the footplate (the patient's foot).
@@ -589,6 +626,28 @@ mod tests {
             simulate(&m, &mut ZeroTorque, &hold, &NoForce, &cfg),
             Err(SimulationError::Reference { .. })
         ));
+    }
+
+    #[test]
+    fn a_partial_run_keeps_the_samples_before_the_divergence() {
+        let m = Pendulum::default();
+        let hold = Constant::new(0.0, 5.0).unwrap();
+        let run = simulate_partial(&m, &mut Unstable, &hold, &NoForce, &SimConfig::default());
+        let Some(SimulationError::Diverged { t, .. }) = run.error else {
+            panic!("expected divergence, got {:?}", run.error);
+        };
+        assert!(!run.log.is_empty());
+        let last = run.log.last().unwrap().t;
+        assert!(
+            last <= t && t - last <= 1e-3 + 1e-12,
+            "last sample {last}, stop {t}"
+        );
+        // A completed run is the same as `simulate`'s.
+        let mut pd = Pd::new(100.0, 1.0).unwrap();
+        let full = simulate_partial(&m, &mut pd, &hold, &NoForce, &SimConfig::default());
+        assert!(full.error.is_none());
+        let log = simulate(&m, &mut pd, &hold, &NoForce, &SimConfig::default()).unwrap();
+        assert_eq!(full.log, log);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 pub mod ik;
 pub mod list;
 pub mod source;
+pub mod study;
 pub mod table;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,9 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// The study: experiments E1-E8 (kinematics, planned motion, torque, PD and computed-torque
+    /// control, stiffness, gait cycles, force-to-torque map), results under --out.
+    Study(study::Args),
     /// Pose, DH angles and dynamics terms over a range of crank angles, as CSV.
     Table(table::Args),
     /// Both crank angles that put the wrist at a given point.
@@ -129,6 +133,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Ik(args) => ik::run(model, args, out),
         Command::Models => list::run(out),
         Command::Source => source::run(model, out),
+        Command::Study(args) => study::run(model, args, out),
     }
 }
 
