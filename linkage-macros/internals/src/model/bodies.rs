@@ -1,0 +1,122 @@
+//! Body statements: mass elements attached to the links of a chain.
+
+use super::points::Chain;
+use super::values::{Quantity, Range, Values};
+use super::{Com, Errors, MassElement};
+use crate::parse::{ComAst, Item};
+use std::collections::HashMap;
+
+/// Attaches every `body` statement's mass element to the link carrying its segment, naming the
+/// link after the body. `resolved` is false when the points could not be built (their errors
+/// are already reported), so that unknown names are not reported twice.
+pub fn attach(
+    items: &[Item],
+    chain: &mut Chain,
+    values: &mut Values,
+    errors: &mut Errors,
+    resolved: bool,
+) {
+    // Messages name links as the file would (`A-B`), not by body names given so far.
+    let default_names: Vec<String> = chain.links.iter().map(|l| l.name.clone()).collect();
+    let mut body_links: HashMap<String, usize> = HashMap::new();
+    for item in items {
+        let Item::Body {
+            name,
+            from,
+            to,
+            mass,
+            com,
+            inertia,
+        } = item
+        else {
+            continue;
+        };
+        let mass = values.value(mass, Quantity::Mass, "a mass", Range::Positive, errors);
+        let inertia = values.value(
+            inertia,
+            Quantity::Inertia,
+            "an inertia",
+            Range::NonNegative,
+            errors,
+        );
+        let offset = match com {
+            ComAst::Mid(_) | ComAst::At(_) => None,
+            ComAst::Offset(along, across) => {
+                let what = "a centre-of-mass offset";
+                Some((
+                    values.value(along, Quantity::Length, what, Range::Any, errors),
+                    values.value(across, Quantity::Length, what, Range::Any, errors),
+                ))
+            }
+        };
+        let find = |id: &syn::Ident, errors: &mut Errors| {
+            let found = chain.find(id);
+            if found.is_none() && resolved {
+                errors.push(id.span(), format!("unknown point `{id}`"));
+            }
+            found
+        };
+        let (Some(f), Some(t)) = (find(from, errors), find(to, errors)) else {
+            continue;
+        };
+        if f == t {
+            errors.push(to.span(), "a body segment needs two different points");
+            continue;
+        }
+        let Some(link) = chain
+            .links
+            .iter()
+            .position(|l| l.points.contains(&f) && l.points.contains(&t))
+        else {
+            errors.push_spanned(
+                quote::quote!(#from #to),
+                format!(
+                    "no link carries both `{from}` and `{to}`: a body must sit on one rigid link"
+                ),
+            );
+            continue;
+        };
+        let com = match (com, offset) {
+            (ComAst::Mid(_), _) => Com::Mid,
+            (ComAst::At(p), _) => match find(p, errors) {
+                Some(p) if chain.links[link].points.contains(&p) => Com::At(p),
+                Some(_) => {
+                    errors.push(
+                        p.span(),
+                        format!("the centre of mass `{p}` is not on the link of `{from}-{to}`"),
+                    );
+                    continue;
+                }
+                None => continue,
+            },
+            (ComAst::Offset(..), Some((along, across))) => Com::Offset(along, across),
+            (ComAst::Offset(..), None) => unreachable!("offsets always carry values"),
+        };
+        let body = name.to_string();
+        if let Some(&other) = body_links.get(&body).filter(|&&other| other != link) {
+            errors.push(
+                name.span(),
+                format!(
+                    "body `{name}` is on two links, `{}` and `{}`: a body must sit on one rigid link",
+                    default_names[other], default_names[link]
+                ),
+            );
+            continue;
+        }
+        if let Some((other, _)) = body_links.iter().find(|(n, &l)| l == link && **n != body) {
+            errors.push(
+                name.span(),
+                format!("the link of `{from}-{to}` is already called `{other}`"),
+            );
+            continue;
+        }
+        body_links.insert(body.clone(), link);
+        chain.links[link].name = body;
+        chain.links[link].masses.push(MassElement {
+            segment: (f, t),
+            mass,
+            com,
+            inertia,
+        });
+    }
+}

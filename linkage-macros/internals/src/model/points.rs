@@ -1,0 +1,468 @@
+//! Point statements: names, construction order (a topological sort that reports cycles) and
+//! the points and links they build.
+
+use super::values::{Quantity, Range, Values};
+use super::{Errors, Link, Point, PointKind, Side, Value, Wrist};
+use crate::parse::{Branch, Item, Num, SideAst};
+use std::collections::HashMap;
+use syn::Ident;
+
+/// A point statement before its names are resolved.
+enum Pending<'a> {
+    Ground(&'a Num, &'a Num),
+    Crank(&'a Ident, &'a Num),
+    Dyad {
+        a: &'a Ident,
+        length_a: &'a Num,
+        b: &'a Ident,
+        length_b: &'a Num,
+        branch: &'a Option<Branch>,
+    },
+    Rigid {
+        from: &'a Ident,
+        distance: &'a Num,
+        angle: &'a Num,
+        line: (&'a Ident, &'a Ident),
+    },
+}
+
+impl Pending<'_> {
+    fn dependencies(&self) -> Vec<&Ident> {
+        match self {
+            Pending::Ground(..) => vec![],
+            Pending::Crank(pivot, _) => vec![pivot],
+            Pending::Dyad { a, b, .. } => vec![a, b],
+            Pending::Rigid { from, line, .. } => vec![from, line.0, line.1],
+        }
+    }
+}
+
+/// The point statements of a model, in statement order, each name once.
+pub struct Definitions<'a> {
+    defs: Vec<(&'a Ident, Pending<'a>)>,
+    index_of: HashMap<String, usize>,
+}
+
+impl<'a> Definitions<'a> {
+    /// Collects the point statements, reporting duplicate names.
+    pub fn collect(items: &'a [Item], errors: &mut Errors) -> Definitions<'a> {
+        let mut defs: Vec<(&Ident, Pending)> = Vec::new();
+        for item in items {
+            let (name, pending) = match item {
+                Item::Ground { name, x, y } => (name, Pending::Ground(x, y)),
+                Item::Crank {
+                    name,
+                    pivot,
+                    length,
+                } => (name, Pending::Crank(pivot, length)),
+                Item::Dyad {
+                    name,
+                    a,
+                    length_a,
+                    b,
+                    length_b,
+                    branch,
+                } => (
+                    name,
+                    Pending::Dyad {
+                        a,
+                        length_a,
+                        b,
+                        length_b,
+                        branch,
+                    },
+                ),
+                Item::Rigid {
+                    name,
+                    from,
+                    distance,
+                    angle,
+                    line_from,
+                    line_to,
+                } => (
+                    name,
+                    Pending::Rigid {
+                        from,
+                        distance,
+                        angle,
+                        line: (line_from, line_to),
+                    },
+                ),
+                _ => continue,
+            };
+            if let Some((first, _)) = defs.iter().find(|(n, _)| *n == name) {
+                errors.push(name.span(), format!("duplicate point name `{name}`"));
+                errors.push(first.span(), format!("`{name}` is first defined here"));
+                continue;
+            }
+            defs.push((name, pending));
+        }
+        let index_of = defs
+            .iter()
+            .enumerate()
+            .map(|(i, (n, _))| (n.to_string(), i))
+            .collect();
+        Definitions { defs, index_of }
+    }
+
+    /// The order in which the points can be built (each after the points it refers to), or
+    /// `None` after reporting an unknown name or a cycle.
+    pub fn construction_order(&self, errors: &mut Errors) -> Option<Vec<usize>> {
+        let mut unknown = false;
+        for (_, pending) in &self.defs {
+            for dep in pending.dependencies() {
+                if !self.index_of.contains_key(&dep.to_string()) {
+                    errors.push(dep.span(), format!("unknown point `{dep}`"));
+                    unknown = true;
+                }
+            }
+        }
+        let mut sort = TopologicalSort {
+            defs: self,
+            state: vec![State::New; self.defs.len()],
+            stack: Vec::new(),
+            order: Vec::new(),
+        };
+        for start in 0..self.defs.len() {
+            sort.visit(start, errors);
+        }
+        (!unknown && sort.order.len() == self.defs.len()).then_some(sort.order)
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum State {
+    New,
+    OnStack,
+    Done,
+    InCycle,
+}
+
+/// Depth-first topological sort; a reference that closes a cycle is reported at the referring
+/// token with the whole cycle.
+struct TopologicalSort<'d, 'a> {
+    defs: &'d Definitions<'a>,
+    state: Vec<State>,
+    stack: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl TopologicalSort<'_, '_> {
+    fn visit(&mut self, d: usize, errors: &mut Errors) {
+        if self.state[d] != State::New {
+            return;
+        }
+        self.state[d] = State::OnStack;
+        self.stack.push(d);
+        let defs = &self.defs.defs;
+        for dep in defs[d].1.dependencies() {
+            let Some(&i) = self.defs.index_of.get(&dep.to_string()) else {
+                continue;
+            };
+            if self.state[i] != State::OnStack {
+                self.visit(i, errors);
+                continue;
+            }
+            let from = self
+                .stack
+                .iter()
+                .position(|&s| s == i)
+                .expect("on the stack");
+            let names: Vec<String> = self.stack[from..]
+                .iter()
+                .map(|&s| defs[s].0.to_string())
+                .collect();
+            let message = if names.len() == 1 {
+                format!("point `{dep}` depends on itself")
+            } else {
+                let listed: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+                format!(
+                    "points {} depend on each other ({} -> {})",
+                    listed.join(" and "),
+                    names.join(" -> "),
+                    names[0]
+                )
+            };
+            errors.push(dep.span(), message);
+            // Report the cycle once.
+            for &s in &self.stack[from..] {
+                self.state[s] = State::InCycle;
+            }
+        }
+        self.stack.pop();
+        if self.state[d] == State::OnStack {
+            self.state[d] = State::Done;
+            self.order.push(d);
+        }
+    }
+}
+
+/// The points in construction order and the links they create.
+#[derive(Default)]
+pub struct Chain {
+    pub points: Vec<Point>,
+    pub links: Vec<Link>,
+    /// The dyad points, candidates for the wrist.
+    dyads: Vec<usize>,
+}
+
+impl Chain {
+    /// Builds every point in `order`, creating a link per crank and two per dyad and fixing
+    /// rigid points to the link that carries their references.
+    pub fn build(
+        defs: &Definitions,
+        order: &[usize],
+        values: &mut Values,
+        errors: &mut Errors,
+    ) -> Chain {
+        let position: HashMap<usize, usize> =
+            order.iter().enumerate().map(|(pos, &d)| (d, pos)).collect();
+        let index = |id: &Ident| position[&defs.index_of[&id.to_string()]];
+        let mut chain = Chain::default();
+        for &d in order {
+            let (name, pending) = &defs.defs[d];
+            let kind = match pending {
+                Pending::Ground(x, y) => PointKind::Ground {
+                    x: values.value(x, Quantity::Length, "a coordinate", Range::Any, errors),
+                    y: values.value(y, Quantity::Length, "a coordinate", Range::Any, errors),
+                },
+                Pending::Crank(pivot, length) => {
+                    chain.crank(name, pivot, index(pivot), errors);
+                    PointKind::Crank {
+                        pivot: index(pivot),
+                        length: values.value(
+                            length,
+                            Quantity::Length,
+                            "a crank length",
+                            Range::Positive,
+                            errors,
+                        ),
+                    }
+                }
+                Pending::Dyad {
+                    a,
+                    length_a,
+                    b,
+                    length_b,
+                    branch,
+                } => {
+                    let side = dyad_side(name, (a, index(a)), (b, index(b)), branch, errors);
+                    let la = values.value(
+                        length_a,
+                        Quantity::Length,
+                        "a link length",
+                        Range::Positive,
+                        errors,
+                    );
+                    let lb = values.value(
+                        length_b,
+                        Quantity::Length,
+                        "a link length",
+                        Range::Positive,
+                        errors,
+                    );
+                    chain.dyad(name, (index(a), la), (index(b), lb), side)
+                }
+                Pending::Rigid {
+                    from,
+                    distance,
+                    angle,
+                    line,
+                } => {
+                    let (f, l0, l1) = (index(from), index(line.0), index(line.1));
+                    let link = chain.rigid(name, (from, line), (f, l0, l1), errors);
+                    PointKind::Rigid {
+                        link,
+                        from: f,
+                        distance: values.value(
+                            distance,
+                            Quantity::Length,
+                            "a distance",
+                            Range::NonNegative,
+                            errors,
+                        ),
+                        angle: values.value(angle, Quantity::Angle, "an angle", Range::Any, errors),
+                        line: (l0, l1),
+                    }
+                }
+            };
+            chain.points.push(Point {
+                name: (*name).clone(),
+                kind,
+            });
+        }
+        chain
+    }
+
+    /// Checks a crank and creates its link.
+    fn crank(&mut self, name: &Ident, pivot_name: &Ident, pivot: usize, errors: &mut Errors) {
+        if !matches!(self.points[pivot].kind, PointKind::Ground { .. }) {
+            errors.push(
+                pivot_name.span(),
+                format!("the crank must turn about a ground point; `{pivot_name}` is not one"),
+            );
+        }
+        if let Some(first) = self.links.iter().find(|l| l.driven) {
+            errors.push(
+                name.span(),
+                format!(
+                    "a one-degree-of-freedom model has exactly one crank, and `{}` is already it",
+                    self.points[first.points[1]].name
+                ),
+            );
+        }
+        self.links.push(Link {
+            name: format!("{pivot_name}-{name}"),
+            points: vec![pivot, self.points.len()],
+            masses: vec![],
+            driven: true,
+        });
+    }
+
+    /// Creates a dyad's two links.
+    fn dyad(
+        &mut self,
+        name: &Ident,
+        (a, length_a): (usize, Value),
+        (b, length_b): (usize, Value),
+        side: Side,
+    ) -> PointKind {
+        let me = self.points.len();
+        for centre in [a, b] {
+            self.links.push(Link {
+                name: format!("{}-{name}", self.points[centre].name),
+                points: vec![centre, me],
+                masses: vec![],
+                driven: false,
+            });
+        }
+        self.dyads.push(me);
+        PointKind::Dyad {
+            a,
+            length_a,
+            b,
+            length_b,
+            side,
+        }
+    }
+
+    /// The link a rigid point is fixed to (it joins that link).
+    fn rigid(
+        &mut self,
+        name: &Ident,
+        (from_name, line_names): (&Ident, &(&Ident, &Ident)),
+        (from, l0, l1): (usize, usize, usize),
+        errors: &mut Errors,
+    ) -> usize {
+        if l0 == l1 {
+            errors.push(
+                line_names.1.span(),
+                "the reference line needs two different points",
+            );
+        }
+        let carrier = self
+            .links
+            .iter()
+            .position(|l| [from, l0, l1].iter().all(|p| l.points.contains(p)));
+        match carrier {
+            Some(link) => {
+                self.links[link].points.push(self.points.len());
+                link
+            }
+            None => {
+                errors.push(
+                    from_name.span(),
+                    format!(
+                        "no link carries `{from_name}`, `{}` and `{}` together, so `{name}` cannot be fixed to one",
+                        line_names.0, line_names.1
+                    ),
+                );
+                0
+            }
+        }
+    }
+
+    /// The index of the point called `id`.
+    pub fn find(&self, id: &Ident) -> Option<usize> {
+        self.points.iter().position(|p| p.name == *id)
+    }
+
+    /// The first dyad with one circle about the crank tip and one about a ground point.
+    pub fn wrist(&self) -> Option<Wrist> {
+        let points = &self.points;
+        let is_ground = |i: usize| matches!(points[i].kind, PointKind::Ground { .. });
+        self.dyads.iter().find_map(|&w| {
+            let PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                ..
+            } = points[w].kind
+            else {
+                return None;
+            };
+            let make = |tip: usize, lt: Value, other: usize, lo: Value| {
+                let PointKind::Crank { pivot, length } = points[tip].kind else {
+                    return None;
+                };
+                is_ground(other).then_some(Wrist {
+                    point: w,
+                    pivot,
+                    tip,
+                    other,
+                    crank_length: length,
+                    coupler_length: lt,
+                    other_length: lo,
+                })
+            };
+            make(a, length_a, b, length_b).or_else(|| make(b, length_b, a, length_a))
+        })
+    }
+}
+
+/// The assembly side of a dyad relative to `a -> b`, from its branch statement.
+fn dyad_side(
+    name: &Ident,
+    (a, ia): (&Ident, usize),
+    (b, ib): (&Ident, usize),
+    branch: &Option<Branch>,
+    errors: &mut Errors,
+) -> Side {
+    if ia == ib {
+        errors.push(
+            b.span(),
+            format!("the two circles of dyad `{name}` share the centre `{b}`"),
+        );
+    }
+    let Some(br) = branch else {
+        errors.push(
+            name.span(),
+            format!(
+                "dyad `{name}` needs an assembly branch: add `, left of {a} -> {b}` or `, right of {a} -> {b}`"
+            ),
+        );
+        return Side::Left;
+    };
+    let side = match br.side {
+        SideAst::Left => Side::Left,
+        SideAst::Right => Side::Right,
+    };
+    // With a shared centre the line is undefined, and that error is already reported.
+    if ia == ib || (br.from == *a && br.to == *b) {
+        side
+    } else if br.from == *b && br.to == *a {
+        match side {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    } else {
+        errors.push(
+            br.span,
+            format!(
+                "the branch of dyad `{name}` must be given about the line between its circle centres, `{a} -> {b}` or `{b} -> {a}`"
+            ),
+        );
+        side
+    }
+}
