@@ -451,6 +451,7 @@ pub(crate) mod fixtures {
 mod tests {
     use super::fixtures::{gait_trainer, ARM_ANGLE_DEG};
     use super::*;
+    use crate::wrap_angle;
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -466,10 +467,6 @@ mod tests {
     /// nothing.
     fn close(got: f64, want: f64, scale: f64) -> bool {
         (got - want).abs() <= REL * (want.abs() + scale)
-    }
-
-    fn wrap(a: f64) -> f64 {
-        (a + PI).rem_euclid(2.0 * PI) - PI
     }
 
     #[test]
@@ -491,7 +488,7 @@ mod tests {
         );
         let theta2 = (coupler - 0.0).to_degrees() + 15.9233;
         let d24 = sub(o4, o2);
-        let theta4 = wrap(d24[1].atan2(d24[0]) - coupler).to_degrees() - 113.3539;
+        let theta4 = wrap_angle(d24[1].atan2(d24[0]) - coupler).to_degrees() - 113.3539;
         assert!(theta2.abs() < 5e-3, "theta2 = {theta2}");
         assert!(theta4.abs() < 1e-4, "theta4 = {theta4}");
         // Crank link angle is q.
@@ -558,7 +555,7 @@ mod tests {
             // Branch and arm angle.
             prop_assert!(cross(sub(p(2), p(1)), sub(p(3), p(1))) < 0.0);
             let arm = sub(p(4), p(3));
-            let rel = wrap(arm[1].atan2(arm[0]) - s.links[1].angle);
+            let rel = wrap_angle(arm[1].atan2(arm[0]) - s.links[1].angle);
             prop_assert!((rel - ARM_ANGLE_DEG.to_radians()).abs() < 1e-12);
         }
 
@@ -579,7 +576,7 @@ mod tests {
                 }
             }
             for l in 0..m.links.len() {
-                let fd = wrap(sp.links[l].angle - sm.links[l].angle) / (2.0 * H) * qd;
+                let fd = wrap_angle(sp.links[l].angle - sm.links[l].angle) / (2.0 * H) * qd;
                 prop_assert!(close(s.links[l].omega, fd, qd.abs() + 1e-3),
                     "link {l} w = {} vs {fd}", s.links[l].omega);
             }

@@ -5,9 +5,12 @@
 //! - [`Mechanism`]: the structure and mass properties of a model at run time.
 //! - [`chain`]: numeric kinematics of a [`Mechanism`]; [`newton_euler`]: constrained
 //!   Newton-Euler inverse dynamics on it (torque and bearing loads), independent of generated code.
+//! - [`four_bar`]: the crank + wrist-dyad view of a model ([`FourBar`]: which points are the
+//!   crank pivot, crank tip, wrist, rocker pivot and footplate, the four-bar lengths, the dead
+//!   centres, phi2/phi4 and the DH angles); [`angle`]: angle wrapping.
 //! - [`trajectory`]: crank reference motions (polynomial segments, the E2 wrist-arc plan to a
-//!   dead centre, full revolutions) and the dead-centre angles; [`control`]: PD, PD + gravity,
-//!   computed-torque and impedance controllers; [`mod@simulate`]: sampled-data forward simulation.
+//!   dead centre, full revolutions); [`control`]: PD, PD + gravity, computed-torque and
+//!   impedance controllers; [`mod@simulate`]: sampled-data forward simulation.
 //! - [`report`]: atomic CSV tables, SVG plots, an animated SVG of the linkage, summary tables.
 //! - [`study`]: experiments E1-E8 of the study (SPEC section 4), the toolkit's main job.
 
@@ -15,8 +18,10 @@ mod linkage;
 mod mechanism;
 mod real;
 
+pub mod angle;
 pub mod chain;
 pub mod control;
+pub mod four_bar;
 pub mod newton_euler;
 pub mod report;
 pub mod simulate;
@@ -26,6 +31,9 @@ pub mod trajectory;
 pub use linkage::{IkSolution, Linkage, LinkageError, Model, OpCounts, Pose, Terms};
 pub use mechanism::{LinkDef, MassElement, Mechanism, PointDef, PointKind, Side};
 pub use real::Real;
+
+pub use angle::{wrap_angle, wrap_angle_deg};
+pub use four_bar::{dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError};
 
 pub use chain::{ChainState, LinkState, PointState};
 pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
@@ -38,9 +46,8 @@ pub use simulate::{
     SimConfig, SimulationError, WithFootMass,
 };
 pub use trajectory::{
-    dead_centres, Constant, DeadCentreKind, DeadCentres, Direction, FourBar, Hold, JointSample,
-    PolySegment, Revolutions, Trajectory, TrajectoryError, WristArcPlan, WristSample,
-    DEFAULT_CYCLE_TIME,
+    Constant, Direction, Hold, JointSample, PolySegment, Revolutions, Trajectory, TrajectoryError,
+    WristArcPlan, WristSample, DEFAULT_CYCLE_TIME,
 };
 
 /// Re-exported so generated code and tests name one version of the dual numbers.

@@ -1,11 +1,12 @@
 //! Reference motions of the crank: joint-space polynomial segments, the wrist-arc plan of
-//! experiment E2 (which ends exactly at a dead centre), full crank revolutions (E7), and the
-//! dead-centre angles of a four-bar.
+//! experiment E2 (which ends exactly at a dead centre) and full crank revolutions (E7). The
+//! four-bar geometry and the dead centres the plan works on are in [`crate::four_bar`].
 //!
 //! Every trajectory returns the crank angle `q`, its rate `qd` and its acceleration `qdd` from
 //! analytic expressions; nothing here differences samples.
 
-use crate::{LinkageError, Model, PointKind, Side};
+use crate::four_bar::{norm, sub, GEOMETRY_TOL};
+use crate::{wrap_angle, DeadCentreKind, FourBar, FourBarError, LinkageError, Model, Side};
 use num_dual::{Dual2_64, DualNum};
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
@@ -61,6 +62,16 @@ pub enum TrajectoryError {
     /// A kinematic evaluation of the model failed.
     #[error(transparent)]
     Linkage(#[from] LinkageError),
+}
+
+impl From<FourBarError> for TrajectoryError {
+    fn from(e: FourBarError) -> Self {
+        match e {
+            FourBarError::NotAFourBar { model, reason } => Self::NotAFourBar { model, reason },
+            FourBarError::Infeasible { reason } => Self::Infeasible { reason },
+            FourBarError::Linkage(e) => Self::Linkage(e),
+        }
+    }
 }
 
 fn finite(name: &'static str, value: f64) -> Result<f64, TrajectoryError> {
@@ -439,288 +450,6 @@ impl Trajectory for Revolutions {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Four-bar geometry and dead centres
-// ---------------------------------------------------------------------------------------------
-
-/// Which dead-centre (toggle) position: crank and coupler collinear.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DeadCentreKind {
-    /// Crank and coupler in line, `|O2 - O0| = L1 + L2`.
-    Extended,
-    /// Crank folded back onto the coupler, `|O2 - O0| = L2 - L1`.
-    Folded,
-}
-
-/// The two dead-centre crank angles of a four-bar, rad in (-pi, pi].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeadCentres {
-    /// Crank angle at the extended dead centre.
-    pub extended: f64,
-    /// Crank angle at the folded dead centre.
-    pub folded: f64,
-}
-
-/// The crank + wrist-dyad geometry of a four-bar, read from [`Model::mechanism`].
-///
-/// The wrist (the point [`Model::wrist_name`]) must be a `Dyad` point joining the crank tip
-/// (a `Crank` point whose pivot is a `Ground` point) and a `Ground` point (the rocker pivot).
-#[derive(Clone, Debug, PartialEq)]
-pub struct FourBar {
-    /// Crank axis O0, m.
-    pub crank_pivot: [f64; 2],
-    /// Crank length L1 = |O0 O1|, m.
-    pub crank_length: f64,
-    /// Coupler length L2 = |O1 O2| (crank tip to wrist), m.
-    pub coupler_length: f64,
-    /// Rocker pivot O4, m.
-    pub rocker_pivot: [f64; 2],
-    /// Rocker length L4 = |O4 O2|, m.
-    pub rocker_length: f64,
-    /// Assembly side of the wrist dyad, relative to its directed line `a -> b`.
-    pub wrist_side: Side,
-    /// Whether the dyad's first point `a` is the crank tip (otherwise it is the rocker pivot).
-    pub crank_tip_first: bool,
-}
-
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
-}
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-fn norm(a: [f64; 2]) -> f64 {
-    a[0].hypot(a[1])
-}
-
-/// Wraps an angle into (-pi, pi].
-fn wrap(a: f64) -> f64 {
-    let w = a - TAU * (a / TAU).round();
-    if w <= -PI {
-        w + TAU
-    } else {
-        w
-    }
-}
-
-/// The two intersections of circle(c1, r1) and circle(c2, r2), or `None` if they do not meet.
-fn circle_intersections(c1: [f64; 2], r1: f64, c2: [f64; 2], r2: f64) -> Option<[[f64; 2]; 2]> {
-    let dv = sub(c2, c1);
-    let d = norm(dv);
-    if d == 0.0 {
-        return None;
-    }
-    let along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
-    let h2 = r1 * r1 - along * along;
-    if h2 < 0.0 {
-        return None;
-    }
-    let h = h2.sqrt();
-    let ex = [dv[0] / d, dv[1] / d];
-    let base = [c1[0] + along * ex[0], c1[1] + along * ex[1]];
-    Some([
-        [base[0] - h * ex[1], base[1] + h * ex[0]],
-        [base[0] + h * ex[1], base[1] - h * ex[0]],
-    ])
-}
-
-impl FourBar {
-    /// Reads the four-bar geometry from `model.mechanism()`.
-    pub fn from_model(model: &dyn Model) -> Result<Self, TrajectoryError> {
-        let mech = model.mechanism();
-        let bad = |reason: String| TrajectoryError::NotAFourBar {
-            model: model.name(),
-            reason,
-        };
-        let wrist = model.wrist_name();
-        let wi = mech
-            .point_index(wrist)
-            .ok_or_else(|| bad(format!("no point named {wrist} (the wrist)")))?;
-        let PointKind::Dyad {
-            a,
-            length_a,
-            b,
-            length_b,
-            side,
-        } = mech.points[wi].kind
-        else {
-            return Err(bad(format!("the wrist {wrist} is not a dyad point")));
-        };
-        let crank = |i: usize| match mech.points[i].kind {
-            PointKind::Crank { pivot, length } => Some((pivot, length)),
-            _ => None,
-        };
-        let ground = |i: usize| match mech.points[i].kind {
-            PointKind::Ground { at } => Some(at),
-            _ => None,
-        };
-        let joined = (crank(a), ground(b), crank(b), ground(a));
-        let (crank_tip_first, (pivot, l1), o4, l2, l4) = match joined {
-            (Some(c), Some(g), _, _) => (true, c, g, length_a, length_b),
-            (_, _, Some(c), Some(g)) => (false, c, g, length_b, length_a),
-            _ => {
-                let (na, nb) = (mech.points[a].name, mech.points[b].name);
-                return Err(bad(format!(
-                    "the wrist {wrist} joins {na} and {nb}, not the crank tip and a ground point"
-                )));
-            }
-        };
-        let o0 = ground(pivot).ok_or_else(|| {
-            bad(format!(
-                "the crank pivot {} is not a ground point",
-                mech.points[pivot].name
-            ))
-        })?;
-        for (name, v) in [
-            ("crank length", l1),
-            ("coupler length", l2),
-            ("rocker length", l4),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(format!("{name} = {v} m")));
-            }
-        }
-        Ok(Self {
-            crank_pivot: o0,
-            crank_length: l1,
-            coupler_length: l2,
-            rocker_pivot: o4,
-            rocker_length: l4,
-            wrist_side: side,
-            crank_tip_first,
-        })
-    }
-
-    fn crank_tip(&self, q: f64) -> [f64; 2] {
-        let (s, c) = q.sin_cos();
-        [
-            self.crank_pivot[0] + self.crank_length * c,
-            self.crank_pivot[1] + self.crank_length * s,
-        ]
-    }
-
-    /// Signed distance-like measure of how well `w` satisfies the dyad's side with crank tip
-    /// `tip`: positive on the declared side.
-    fn side_measure(&self, tip: [f64; 2], w: [f64; 2]) -> f64 {
-        let (pa, pb) = if self.crank_tip_first {
-            (tip, self.rocker_pivot)
-        } else {
-            (self.rocker_pivot, tip)
-        };
-        let c = cross(sub(pb, pa), sub(w, pa));
-        match self.wrist_side {
-            Side::Left => c,
-            Side::Right => -c,
-        }
-    }
-
-    /// The wrist position at crank angle `q` (forward kinematics of the dyad), or `None` where
-    /// the loop does not close.
-    pub fn wrist(&self, q: f64) -> Option<[f64; 2]> {
-        let tip = self.crank_tip(q);
-        let cands = circle_intersections(
-            tip,
-            self.coupler_length,
-            self.rocker_pivot,
-            self.rocker_length,
-        )?;
-        let m0 = self.side_measure(tip, cands[0]);
-        let m1 = self.side_measure(tip, cands[1]);
-        Some(if m0 >= m1 { cands[0] } else { cands[1] })
-    }
-
-    /// The crank angle (in (-pi, pi]) and wrist position of one dead centre, in closed form:
-    /// the wrist lies on circle(O0, L1 + L2) (extended) or circle(O0, L2 - L1) (folded) and on
-    /// circle(O4, L4), on the side of the assembly branch.
-    pub fn dead_centre(&self, kind: DeadCentreKind) -> Result<(f64, [f64; 2]), TrajectoryError> {
-        let (l1, l2) = (self.crank_length, self.coupler_length);
-        let (radius, sign) = match kind {
-            DeadCentreKind::Extended => (l1 + l2, 1.0),
-            DeadCentreKind::Folded => {
-                if l2 <= l1 {
-                    return Err(TrajectoryError::Infeasible {
-                        reason: format!(
-                            "the folded dead centre needs the coupler ({l2} m) longer than the crank ({l1} m)"
-                        ),
-                    });
-                }
-                (l2 - l1, -1.0)
-            }
-        };
-        let o0 = self.crank_pivot;
-        let cands = circle_intersections(o0, radius, self.rocker_pivot, self.rocker_length)
-            .ok_or_else(|| TrajectoryError::Infeasible {
-                reason: format!(
-                    "no {kind:?} dead centre: circle(O0, {radius} m) does not meet the rocker circle (centre {:?}, radius {} m)",
-                    self.rocker_pivot, self.rocker_length
-                ),
-            })?;
-        let tip_of = |w: [f64; 2]| {
-            let r = sub(w, o0);
-            let d = norm(r);
-            [o0[0] + sign * l1 * r[0] / d, o0[1] + sign * l1 * r[1] / d]
-        };
-        let m: Vec<f64> = cands
-            .iter()
-            .map(|&w| self.side_measure(tip_of(w), w))
-            .collect();
-        let k = if m[0] >= m[1] { 0 } else { 1 };
-        let scale = (l1 + l2 + self.rocker_length).powi(2);
-        if m[k] <= 1e-12 * scale {
-            return Err(TrajectoryError::Infeasible {
-                reason: format!(
-                    "the {kind:?} dead centre is degenerate (wrist on the line of the dyad, side measures {m:?})"
-                ),
-            });
-        }
-        let w = cands[k];
-        let tip = tip_of(w);
-        Ok(((tip[1] - o0[1]).atan2(tip[0] - o0[0]), w))
-    }
-}
-
-/// Tolerance on positions when checking the model's pose against the mechanism's geometry, as a
-/// fraction of the linkage size (generated code and this module round differently).
-const GEOMETRY_TOL: f64 = 1e-9;
-
-fn model_wrist(model: &dyn Model, q: f64) -> Result<[f64; 2], TrajectoryError> {
-    let pose = model.pose(q)?;
-    pose.point(model.wrist_name())
-        .ok_or_else(|| TrajectoryError::NotAFourBar {
-            model: model.name(),
-            reason: format!("the pose has no point {}", model.wrist_name()),
-        })
-}
-
-/// The extended and folded dead-centre crank angles of a four-bar model, in closed form from
-/// its mechanism, checked against the model's own pose (the wrist position must agree to
-/// 1e-9 of the linkage size).
-pub fn dead_centres(model: &dyn Model) -> Result<DeadCentres, TrajectoryError> {
-    let fb = FourBar::from_model(model)?;
-    let scale = fb.crank_length + fb.coupler_length + fb.rocker_length;
-    let mut out = [0.0; 2];
-    for (slot, kind) in out
-        .iter_mut()
-        .zip([DeadCentreKind::Extended, DeadCentreKind::Folded])
-    {
-        let (q, w) = fb.dead_centre(kind)?;
-        let wm = model_wrist(model, q)?;
-        if norm(sub(wm, w)) > GEOMETRY_TOL * scale {
-            return Err(TrajectoryError::NotAFourBar {
-                model: model.name(),
-                reason: format!(
-                    "at the {kind:?} dead centre q = {q} rad the mechanism puts the wrist at {w:?} but the model's pose at {wm:?}"
-                ),
-            });
-        }
-        *slot = q;
-    }
-    Ok(DeadCentres {
-        extended: out[0],
-        folded: out[1],
-    })
-}
-
-// ---------------------------------------------------------------------------------------------
 // The wrist-arc plan (E2)
 // ---------------------------------------------------------------------------------------------
 
@@ -844,12 +573,12 @@ impl<'a> WristArcPlan<'a> {
         let g = FourBar::from_model(model)?;
         let (l1, l2, l4) = (g.crank_length, g.coupler_length, g.rocker_length);
         let scale = l1 + l2 + l4;
-        let (o0, c) = (g.crank_pivot, g.rocker_pivot);
+        let (o0, c) = (g.crank_axis, g.rocker_axis);
 
         let (q_ext, w_ext) = g.dead_centre(DeadCentreKind::Extended)?;
         let (q_fold, w_fold) = g.dead_centre(DeadCentreKind::Folded)?;
         for (name, qd) in [("extended", q_ext), ("folded", q_fold)] {
-            if wrap(q0 - qd).abs() < DEAD_CENTRE_SNAP {
+            if wrap_angle(q0 - qd).abs() < DEAD_CENTRE_SNAP {
                 return Err(TrajectoryError::Infeasible {
                     reason: format!(
                         "the start q0 = {q0} rad is at the {name} dead centre ({qd} rad); start the plan away from it"
@@ -857,14 +586,14 @@ impl<'a> WristArcPlan<'a> {
                 });
             }
         }
-        let (end, w_target) = if wrap(q_target - q_fold).abs() < DEAD_CENTRE_SNAP {
+        let (end, w_target) = if wrap_angle(q_target - q_fold).abs() < DEAD_CENTRE_SNAP {
             (End::DeadCentre(DeadCentreKind::Folded), w_fold)
-        } else if wrap(q_target - q_ext).abs() < DEAD_CENTRE_SNAP {
+        } else if wrap_angle(q_target - q_ext).abs() < DEAD_CENTRE_SNAP {
             (End::DeadCentre(DeadCentreKind::Extended), w_ext)
         } else {
-            (End::General, model_wrist(model, q_target)?)
+            (End::General, g.pose_wrist(model, q_target)?)
         };
-        let w0 = model_wrist(model, q0)?;
+        let w0 = g.pose_wrist(model, q0)?;
         for (name, w) in [("start", w0), ("target", w_target)] {
             let off = norm(sub(w, c)) - l4;
             if off.abs() > GEOMETRY_TOL * scale {
@@ -906,10 +635,14 @@ impl<'a> WristArcPlan<'a> {
         let sols = model.wrist_ik(w0)?;
         let start = sols
             .iter()
-            .min_by(|a, b| wrap(a.q - q0).abs().total_cmp(&wrap(b.q - q0).abs()))
+            .min_by(|a, b| {
+                wrap_angle(a.q - q0)
+                    .abs()
+                    .total_cmp(&wrap_angle(b.q - q0).abs())
+            })
             .copied()
             .expect("two solutions");
-        if wrap(start.q - q0).abs() > IK_TOL {
+        if wrap_angle(start.q - q0).abs() > IK_TOL {
             return Err(TrajectoryError::IkMismatch {
                 t: 0.0,
                 q_ik: start.q,
@@ -950,7 +683,7 @@ impl<'a> WristArcPlan<'a> {
             });
         }
         let q_end = plan.eval(duration).q.re;
-        if !q_end.is_finite() || wrap(q_end - q_target).abs() > 10.0 * DEAD_CENTRE_SNAP {
+        if !q_end.is_finite() || wrap_angle(q_end - q_target).abs() > 10.0 * DEAD_CENTRE_SNAP {
             return Err(TrajectoryError::Infeasible {
                 reason: format!(
                     "along the arc on the start's IK branch ({:?}) the wrist of q_target = {q_target} rad is reached at q = {q_end} rad: the target is on the other branch, and reaching it would pass a dead centre",
@@ -1531,6 +1264,7 @@ pub(crate) mod test_models {
 mod tests {
     use super::test_models::FourBarModel;
     use super::*;
+    use crate::dead_centres;
 
     /// Checks `qd` and `qdd` of `traj` against central differences of `q` and `qd` at `t`.
     ///
@@ -1656,31 +1390,6 @@ mod tests {
     }
 
     #[test]
-    fn dead_centres_are_where_crank_and_coupler_are_collinear() {
-        let m = FourBarModel::default();
-        let dc = dead_centres(&m).unwrap();
-        let (l1, l2) = (m.l1, m.l2);
-        for (q, dist) in [(dc.extended, l1 + l2), (dc.folded, l2 - l1)] {
-            let pose = m.pose(q).unwrap();
-            let w = pose.point("O2").unwrap();
-            assert!((w[0].hypot(w[1]) - dist).abs() < 1e-12, "q = {q}");
-            // The rocker stops there: its angle is stationary in q (central difference,
-            // h = 1e-5: O(h^2) = 1e-10 truncation, ~1e-11 rounding).
-            let rocker = |q: f64| m.pose(q).unwrap().link_angles[2];
-            let h = 1e-5;
-            assert!(((rocker(q + h) - rocker(q - h)) / (2.0 * h)).abs() < 1e-6);
-        }
-        // GaitTrainer numbers (hand calculation in the review notes): folded near 176.6 deg,
-        // extended near -11.5 deg.
-        assert!(
-            (dc.folded.to_degrees() - 176.6).abs() < 0.2,
-            "{}",
-            dc.folded.to_degrees()
-        );
-        assert!(dc.extended.to_degrees() < 0.0 && dc.extended.to_degrees() > -20.0);
-    }
-
-    #[test]
     fn the_test_four_bar_is_self_consistent() {
         // The fixture's terms against central differences of its own pose/potential (h = 1e-6,
         // tolerance 1e-6 relative: O(h^2) truncation, 1e-10 rounding).
@@ -1700,7 +1409,7 @@ mod tests {
             }
             let pose = m.pose(q).unwrap();
             let sols = m.wrist_ik(pose.point("O2").unwrap()).unwrap();
-            assert!(sols.iter().any(|s| wrap(s.q - q).abs() < 1e-9));
+            assert!(sols.iter().any(|s| wrap_angle(s.q - q).abs() < 1e-9));
         }
     }
 
@@ -1714,7 +1423,7 @@ mod tests {
         assert!(a.q.abs() < 1e-12 && a.qd.abs() < 1e-12 && a.qdd.is_finite());
         let b = plan.sample(1.0).unwrap();
         assert!(
-            wrap(b.q - dc.folded).abs() < 1e-12,
+            wrap_angle(b.q - dc.folded).abs() < 1e-12,
             "{} vs {}",
             b.q,
             dc.folded
@@ -1817,7 +1526,9 @@ mod tests {
         // A plan to the extended dead centre and a regular target also work.
         let ext = WristArcPlan::new(&m, 1.0, dc.extended, 0.7).unwrap();
         let e = ext.sample(0.7).unwrap();
-        assert!(wrap(e.q - dc.extended).abs() < 1e-12 && e.qd.is_finite() && e.qdd.is_finite());
+        assert!(
+            wrap_angle(e.q - dc.extended).abs() < 1e-12 && e.qd.is_finite() && e.qdd.is_finite()
+        );
         check_derivatives(&ext, 0.69, 1e-5, 1e-5);
         let reg = WristArcPlan::new(&m, 0.5, 2.0, 1.0).unwrap();
         assert!((reg.sample(1.0).unwrap().q - 2.0).abs() < 1e-10);

@@ -8,76 +8,10 @@
 //! `e1_footplate_path.svg`, `e1_joint_angles.svg`, `e1_animation.svg`.
 
 use super::{angle_grid, deg_0_360, kin_fail, Context, Experiment, ExperimentResult, Stop};
+use crate::four_bar::{dead_centres, FourBar};
 use crate::report::{animation_svg, Cell, Plot, Table};
-use crate::trajectory::dead_centres;
-use crate::{Model, PointKind, Pose, Side};
+use crate::Side;
 use std::f64::consts::TAU;
-
-/// The named points of a crank + wrist-dyad linkage, as indices into the pose.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct FourBarPoints {
-    /// The crank axis (O0).
-    pub crank_pivot: usize,
-    /// The crank tip (O1).
-    pub crank_tip: usize,
-    /// The wrist (O2), the dyad point on the crank tip.
-    pub wrist: usize,
-    /// The wrist dyad's other centre (O4).
-    pub rocker_pivot: usize,
-    /// The footplate (O3).
-    pub footplate: usize,
-}
-
-impl FourBarPoints {
-    /// Finds the points in `model`'s mechanism; a skip reason if it is not a crank with a wrist
-    /// dyad on its tip.
-    pub fn of(model: &dyn Model) -> Result<Self, String> {
-        let mech = model.mechanism();
-        let (crank_tip, crank_pivot) = mech
-            .points
-            .iter()
-            .enumerate()
-            .find_map(|(i, p)| match p.kind {
-                PointKind::Crank { pivot, .. } => Some((i, pivot)),
-                _ => None,
-            })
-            .ok_or_else(|| format!("model {} has no crank point", model.name()))?;
-        let wrist_name = model.wrist_name();
-        let wrist = mech
-            .point_index(wrist_name)
-            .ok_or_else(|| format!("model {} has no wrist point {wrist_name}", model.name()))?;
-        let rocker_pivot = match mech.points[wrist].kind {
-            PointKind::Dyad { a, b, .. } if a == crank_tip => b,
-            PointKind::Dyad { a, b, .. } if b == crank_tip => a,
-            _ => {
-                return Err(format!(
-                    "the wrist {wrist_name} of model {} is not a dyad point on the crank tip",
-                    model.name()
-                ))
-            }
-        };
-        Ok(Self {
-            crank_pivot,
-            crank_tip,
-            wrist,
-            rocker_pivot,
-            footplate: mech.footplate,
-        })
-    }
-
-    /// Coupler angle O1->O2 and direction O2->O4, rad in (-pi, pi].
-    pub fn angles(&self, pose: &Pose<f64>) -> (f64, f64) {
-        let (o1, o2, o4) = (
-            pose.points[self.crank_tip],
-            pose.points[self.wrist],
-            pose.points[self.rocker_pivot],
-        );
-        (
-            (o2[1] - o1[1]).atan2(o2[0] - o1[0]),
-            (o4[1] - o2[1]).atan2(o4[0] - o2[0]),
-        )
-    }
-}
 
 fn xy(p: [f64; 2]) -> (f64, f64) {
     (p[0], p[1])
@@ -87,7 +21,7 @@ fn xy(p: [f64; 2]) -> (f64, f64) {
 pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let model = ctx.model;
     let cfg = &ctx.config.e1;
-    let pts = FourBarPoints::of(model).map_err(Stop::Skip)?;
+    let fb = FourBar::from_model(model).map_err(|e| Stop::Skip(e.to_string()))?;
     let mut out = ExperimentResult::new(Experiment::E1);
 
     // Kinematics over one turn.
@@ -99,17 +33,17 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         let q = q_deg.to_radians();
         let pose = model.pose(q).map_err(|e| kin_fail(q, e))?;
         let (o1, o2, o3) = (
-            pose.points[pts.crank_tip],
-            pose.points[pts.wrist],
-            pose.points[pts.footplate],
+            pose.points[fb.crank_tip],
+            pose.points[fb.wrist],
+            pose.points[fb.footplate],
         );
-        let (phi2, phi4) = pts.angles(&pose);
+        let (phi2, phi4) = fb.angles(&pose);
         table.push_nums(&[q_deg, o1[0], o1[1], o2[0], o2[1], o3[0], o3[1], phi2, phi4]);
         poses.push(pose);
     }
     let path = |i: usize| -> Vec<(f64, f64)> { poses.iter().map(|p| xy(p.points[i])).collect() };
-    let foot = path(pts.footplate);
-    let wrist = path(pts.wrist);
+    let foot = path(fb.footplate);
+    let wrist = path(fb.wrist);
     let range = |v: &[(f64, f64)], k: usize| {
         let it = v.iter().map(|p| if k == 0 { p.0 } else { p.1 });
         let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -129,7 +63,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "m",
         "vertical extent of the footplate path (step height)",
     );
-    let rocker: Vec<f64> = poses.iter().map(|p| pts.angles(p).1).collect();
+    let rocker: Vec<f64> = poses.iter().map(|p| fb.angles(p).1).collect();
     let (lo, hi) = rocker
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
@@ -149,8 +83,8 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         Ok(dc) => {
             for (kind, q) in [("extended", dc.extended), ("folded", dc.folded)] {
                 let pose = model.pose(q).map_err(|e| kin_fail(q, e))?;
-                let w = pose.points[pts.wrist];
-                let f = pose.points[pts.footplate];
+                let w = pose.points[fb.wrist];
+                let f = pose.points[fb.footplate];
                 dc_table.push(vec![
                     Cell::from(kind),
                     Cell::Num(deg_0_360(q)),
@@ -173,7 +107,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
 
     // Inverse kinematics of one wrist point: both crank angles.
     let q_ik = cfg.ik_q_deg.to_radians();
-    let target = model.pose(q_ik).map_err(|e| kin_fail(q_ik, e))?.points[pts.wrist];
+    let target = model.pose(q_ik).map_err(|e| kin_fail(q_ik, e))?.points[fb.wrist];
     let mut ik_table = Table::new(&[
         "branch",
         "q_deg",
@@ -189,8 +123,8 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             let mut worst = 0.0f64;
             for s in sols {
                 let pose = model.pose(s.q).map_err(|e| kin_fail(s.q, e))?;
-                let w = pose.points[pts.wrist];
-                let f = pose.points[pts.footplate];
+                let w = pose.points[fb.wrist];
+                let f = pose.points[fb.footplate];
                 let err = (w[0] - target[0]).hypot(w[1] - target[1]);
                 worst = worst.max(err);
                 let branch = match s.branch {
@@ -249,14 +183,14 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     for (q, f) in &ik_markers {
         gait = gait.marker(&format!("IK solution q = {q:.1} deg"), f[0], f[1]);
     }
-    let chain = [pts.crank_pivot, pts.crank_tip, pts.wrist, pts.rocker_pivot]
+    let chain = [fb.crank_pivot, fb.crank_tip, fb.wrist, fb.rocker_pivot]
         .iter()
         .map(|&i| xy(p0.points[i]))
         .collect();
     let carrier = mech
         .links
         .iter()
-        .find(|l| l.points.contains(&pts.footplate))
+        .find(|l| l.points.contains(&fb.footplate))
         .map(|l| l.points.iter().map(|&i| xy(p0.points[i])).collect())
         .unwrap_or_default();
     let mut overview = Plot::new(
@@ -269,7 +203,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     )
     .series("footplate path", foot.clone())
     .series("wrist arc", wrist)
-    .series("crank circle", path(pts.crank_tip))
+    .series("crank circle", path(fb.crank_tip))
     .series("O0-O1-O2-O4 at q = 0", chain)
     .series("footplate link at q = 0", carrier)
     .equal_aspect();
@@ -298,7 +232,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         angles = angles.marker(
             &format!("{kind} dead centre"),
             deg_0_360(*q),
-            pts.angles(&pose).1.to_degrees(),
+            fb.angles(&pose).1.to_degrees(),
         );
     }
     out.plot("e1_joint_angles.svg", &[angles])?;

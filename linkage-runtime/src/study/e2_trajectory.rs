@@ -7,8 +7,9 @@
 //! q in rad, rad/s, rad/s^2), `e2_trajectory.svg`.
 
 use super::{max_abs, sample_times, Context, Experiment, ExperimentResult, Stop};
+use crate::four_bar::dead_centres;
 use crate::report::{Plot, Table};
-use crate::trajectory::{dead_centres, Trajectory};
+use crate::trajectory::Trajectory;
 
 /// The columns of `e2_trajectory.csv`.
 pub const COLUMNS: [&str; 10] = ["t", "x", "y", "xd", "yd", "xdd", "ydd", "q", "qd", "qdd"];

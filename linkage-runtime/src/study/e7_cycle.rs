@@ -8,8 +8,9 @@
 //! N m, N m, W), `e7_tracking.csv` (`t,q_ref,q,qd,tau`), `e7_cycle.svg`, `e7_tracking.svg`.
 
 use super::{add_run, max_abs, rms, sample_times, Context, Experiment, ExperimentResult, Stop};
+use crate::four_bar::dead_centres;
 use crate::report::{Plot, Table};
-use crate::trajectory::{dead_centres, Direction, Revolutions, Trajectory};
+use crate::trajectory::{Direction, Revolutions, Trajectory};
 use crate::Pd;
 use std::f64::consts::TAU;
 

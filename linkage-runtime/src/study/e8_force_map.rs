@@ -5,9 +5,9 @@
 //! Files: `e8_force_map.csv` (`q_deg,tau_per_fx,tau_per_fy`), `e8_force_map.svg`.
 
 use super::{angle_grid, deg_0_360, Context, Experiment, ExperimentResult, Stop};
+use crate::four_bar::dead_centres;
 use crate::newton_euler::inverse_dynamics;
 use crate::report::{Plot, Table};
-use crate::trajectory::dead_centres;
 
 /// Runs E8.
 pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {

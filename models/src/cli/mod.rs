@@ -155,42 +155,9 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// Wraps an angle in radians to (-pi, pi].
-pub fn wrap_rad(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let mut r = a % TAU;
-    if r > PI {
-        r -= TAU;
-    } else if r <= -PI {
-        r += TAU;
-    }
-    r
-}
-
-/// Wraps an angle in degrees to (-180, 180].
-pub fn wrap_deg(a: f64) -> f64 {
-    let mut r = a % 360.0;
-    if r > 180.0 {
-        r -= 360.0;
-    } else if r <= -180.0 {
-        r += 360.0;
-    }
-    r
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn wrapping() {
-        assert_eq!(wrap_deg(180.0), 180.0);
-        assert_eq!(wrap_deg(-180.0), 180.0);
-        assert_eq!(wrap_deg(540.0), 180.0);
-        assert_eq!(wrap_deg(-190.0), 170.0);
-        assert_eq!(wrap_rad(-std::f64::consts::PI), std::f64::consts::PI);
-        assert!((wrap_rad(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-15);
-    }
 
     #[test]
     fn cli_definition_is_consistent() {
