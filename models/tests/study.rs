@@ -2,7 +2,7 @@
 //! `linkage study` command's files, errors and exit codes.
 
 use linkage_runtime::report::{read_csv, Table};
-use linkage_runtime::study::{compute, Computed, Experiment, StudyConfig};
+use linkage_runtime::study::{compute, Computed, Context, Experiment, StudyConfig};
 use linkage_runtime::{
     dead_centres, simulate, Constant, LogSample, Model, NoForce, SimConfig, ZeroTorque,
 };
@@ -137,6 +137,7 @@ fn high_gain_pd_and_ctc_track_e2_while_low_gain_pd_does_not() {
         "e4_pd_high_load.csv",
         "e5_ctc.csv",
         "e5_ctc_load.csv",
+        "e5_ctc_mismatch.csv",
     ] {
         let t = c.table(f).unwrap();
         assert_eq!(t.columns, ["t", "q_ref", "q", "qd", "tau"], "{f}");
@@ -153,6 +154,7 @@ fn high_gain_pd_and_ctc_track_e2_while_low_gain_pd_does_not() {
             "e4_pd_high.csv" => "e4_high_max_err",
             "e4_pd_high_load.csv" => "e4_high_load_max_err",
             "e5_ctc.csv" => "e5_max_err",
+            "e5_ctc_mismatch.csv" => "e5_mismatch_max_err",
             _ => "e5_load_max_err",
         };
         assert_eq!(err, m(metric), "{f}");
@@ -191,6 +193,122 @@ fn ctc_with_a_perfect_model_and_no_load_applies_the_e3_required_torque() {
         ratio > 5.0 && ratio < 20.0,
         "first order in dt: ratio {ratio}"
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The plant differs from the controllers' model; encoder feedback
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn a_foot_mass_adds_m_j_squared_to_the_plants_d11_only() {
+    let mut cfg = StudyConfig::default();
+    cfg.plant.foot_mass_kg = 1.5;
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    for q_deg in [0.0, 60.0, 176.6, 250.0, 348.9] {
+        let q = f64::to_radians(q_deg);
+        let model = ctx.model.terms(q, 0.0).unwrap();
+        let plant = ctx.plant().terms(q, 0.0).unwrap();
+        // The controllers' model is the unmodified GaitTrainer.
+        assert_eq!(model, GaitTrainer.terms(q, 0.0).unwrap());
+        let j = model.jacobian;
+        let want = 1.5 * (j[0] * j[0] + j[1] * j[1]);
+        let got = plant.d11 - model.d11;
+        assert!(want > 0.0);
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "q = {q_deg} deg: d11 grows by {got}, m |J|^2 = {want}"
+        );
+        // The foot's weight: g grows by m g0 J_y.
+        let dg = plant.g - model.g;
+        assert!((dg - 1.5 * 9.81 * j[1]).abs() <= 1e-9 * (1.0 + dg.abs()));
+    }
+    // Without a foot mass the plant is the model itself.
+    let cfg = StudyConfig::default();
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    assert_eq!(
+        ctx.plant().terms(1.0, 2.0).unwrap(),
+        GaitTrainer.terms(1.0, 2.0).unwrap()
+    );
+}
+
+#[test]
+fn ctc_tracks_worse_with_an_unknown_foot_but_within_its_disturbance_bound() {
+    let c = study(&[Experiment::E2, Experiment::E5], &StudyConfig::default());
+    let m = |n: &str| c.metric(n).unwrap_or_else(|| panic!("no metric {n}"));
+    let (perfect, mismatch) = (m("e5_max_err"), m("e5_mismatch_max_err"));
+    assert_eq!(m("e5_mismatch_foot_mass"), 1.5);
+    // Default plant and exact feedback: no settings rows.
+    assert_eq!(c.metric("plant_foot_mass"), None);
+    assert_eq!(c.metric("encoder_counts_per_rev"), None);
+
+    // Why it is larger: the 1.5 kg foot is 12 % of the 12.6 kg of links, adds 4 % to 40 % to
+    // d11 along the plan, and its weight m g0 J_y (up to 0.96 N m) is 4.9 % of the 300 N load
+    // that gives CTC 0.45 rad; CTC cancels none of it. Seen: 0.0221 rad against 2.0e-4 rad
+    // with the perfect model, so "larger" is asserted with a factor 20.
+    assert!(
+        mismatch > 20.0 * perfect,
+        "unknown foot {mismatch} rad vs perfect model {perfect} rad"
+    );
+    // Why it is bounded: with the plant d_p qdd + c_p qd + g_p = tau and the law on the model,
+    // the error e = q_ref - q obeys e'' + Kv e' + Kp e = w, w = (dd11 qdd + dc11 qd + dg) / d11
+    // (dd11, dc11, dg: plant minus model). Kp = 150, Kv = 70 give real poles (-2.2, -67.8),
+    // so the impulse response is non-negative with integral 1 / Kp, and from e(0) = e'(0) = 0
+    // |e| <= sup |w| / Kp. sup |w| / Kp along the reference is 0.041 rad (mostly the foot's
+    // weight); the slow pole (0.46 s) keeps the 1 s run at about half of it. The bound takes
+    // 1.2 x that (w is evaluated on the reference, not on the state 0.02 rad away) plus
+    // 1e-3 rad for the zero-order hold.
+    let mut cfg = StudyConfig::default();
+    cfg.plant.foot_mass_kg = 1.5;
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    let e2 = c.table("e2_trajectory.csv").unwrap();
+    let (q, qd, qdd) = (col(e2, "q"), col(e2, "qd"), col(e2, "qdd"));
+    let mut sup_w = 0.0f64;
+    for k in 0..q.len() {
+        let a = ctx.model.terms(q[k], qd[k]).unwrap();
+        let p = ctx.plant().terms(q[k], qd[k]).unwrap();
+        let w = ((p.d11 - a.d11) * qdd[k] + (p.c11 - a.c11) * qd[k] + (p.g - a.g)) / a.d11;
+        sup_w = sup_w.max(w.abs());
+    }
+    let bound = 1.2 * sup_w / cfg.e5.kp + 1e-3;
+    assert!(bound > 0.03 && bound < 0.06, "bound {bound} rad");
+    assert!(mismatch < bound, "{mismatch} rad vs bound {bound} rad");
+
+    // The same foot as the plant's own (plant.foot_mass_kg) gives the main CTC run the same
+    // plant, hence exactly the same error, and the summary names the plant.
+    let c2 = study(&[Experiment::E5], &cfg);
+    assert_eq!(c2.metric("e5_max_err"), Some(mismatch));
+    assert_eq!(c2.metric("plant_foot_mass"), Some(1.5));
+    assert_eq!(c2.metric("encoder_counts_per_rev"), Some(0.0));
+    assert!(c2.notes().iter().any(|n| n.contains("1.5 kg foot")));
+    // 0 disables the mismatch run.
+    let mut off = StudyConfig::default();
+    off.e5.mismatch_foot_mass_kg = 0.0;
+    let c3 = study(&[Experiment::E5], &off);
+    assert!(c3.table("e5_ctc_mismatch.csv").is_none());
+    assert_eq!(c3.metric("e5_mismatch_max_err"), None);
+}
+
+#[test]
+fn high_gain_pd_tracks_e2_through_a_4096_count_encoder() {
+    let exact = study(&[Experiment::E4], &StudyConfig::default());
+    let mut cfg = StudyConfig::default();
+    cfg.sim.encoder_counts_per_rev = 4096;
+    let c = study(&[Experiment::E4], &cfg);
+    let m = |n: &str| c.metric(n).unwrap();
+    let err = m("e4_high_max_err");
+    // One count is 2 pi / 4096 = 1.53 mrad: the fed-back angle is off by up to half a count,
+    // and the backward-difference rate moves in steps of 1.53 rad/s, i.e. Kd x 1.53 = 307 N m
+    // torque pulses for one 1 ms period, each moving qd by under 2 rad/s (d11 >= 0.15 kg m^2)
+    // and q by under 1 mrad before Kp pulls it back. Seen: 1.9e-3 rad (1.2 counts; exact
+    // feedback 5.4e-4 rad). Bound 5e-3 rad (3.3 counts), still 10x below the low-gain PD.
+    assert!(err < 5e-3, "PD through the encoder: {err} rad");
+    assert!(err < 0.1 * m("e4_low_max_err"));
+    // The encoder is really in the loop: worse than exact feedback, and the rate steps show
+    // in the torque (seen 592 N m peak against 9.5 N m with exact feedback).
+    assert!(err > exact.metric("e4_high_max_err").unwrap());
+    assert!(m("e4_high_peak_tau") > 100.0, "{}", m("e4_high_peak_tau"));
+    assert_eq!(c.metric("encoder_counts_per_rev"), Some(4096.0));
+    assert_eq!(c.metric("plant_foot_mass"), Some(0.0));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -282,7 +400,7 @@ fn the_simulator_conserves_energy_on_the_gait_trainer() {
 // ---------------------------------------------------------------------------------------------
 
 /// Every required file with its exact header.
-const FILES: [(&str, &str); 14] = [
+const FILES: [(&str, &str); 15] = [
     (
         "e1_kinematics.csv",
         "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4",
@@ -295,6 +413,7 @@ const FILES: [(&str, &str); 14] = [
     ("e4_pd_high_load.csv", "t,q_ref,q,qd,tau"),
     ("e5_ctc.csv", "t,q_ref,q,qd,tau"),
     ("e5_ctc_load.csv", "t,q_ref,q,qd,tau"),
+    ("e5_ctc_mismatch.csv", "t,q_ref,q,qd,tau"),
     ("e6_stiffness.csv", "controller,force_n,deflection_m"),
     ("e7_cycle.csv", "t,q,qd,qdd,tau_free,tau_load,power_load"),
     ("e8_force_map.csv", "q_deg,tau_per_fx,tau_per_fy"),
@@ -436,7 +555,11 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     let out = linkage(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("cycle_time = 1.2") && text.contains("kp_high = 10000"),
+        text.contains("cycle_time = 1.2")
+            && text.contains("kp_high = 10000")
+            && text.contains("[plant]\nfoot_mass_kg = 0.0")
+            && text.contains("encoder_counts_per_rev = 0")
+            && text.contains("mismatch_foot_mass_kg = 1.5"),
         "{text}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -465,6 +588,8 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
     let subs = toml("subs.toml", "[sim]\nsubsteps = 0\n");
     let typo = toml("typo.toml", "[e4]\nkp_hgh = 1.0\n");
     let syntax = toml("syntax.toml", "[e4\nkp_high = 1\n");
+    let encoder = toml("encoder.toml", "[sim]\nencoder_counts_per_rev = 3\n");
+    let foot = toml("foot.toml", "[plant]\nfoot_mass_kg = -1.5\n");
     let missing = base.join("missing.toml").to_str().unwrap().to_string();
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (vec!["--config".into(), neg], vec!["e4.kp_high", "-5"]),
@@ -472,6 +597,14 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
         (vec!["--config".into(), subs], vec!["sim.substeps"]),
         (vec!["--config".into(), typo], vec!["kp_hgh"]),
         (vec!["--config".into(), syntax], vec!["syntax.toml"]),
+        (
+            vec!["--config".into(), encoder],
+            vec!["sim.encoder_counts_per_rev", "= 3", "at least 16"],
+        ),
+        (
+            vec!["--config".into(), foot],
+            vec!["plant.foot_mass_kg", "-1.5"],
+        ),
         (vec!["--config".into(), missing], vec!["missing.toml"]),
         (
             vec!["--model".into(), "nope".into()],

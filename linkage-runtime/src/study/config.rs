@@ -12,15 +12,27 @@
 //! fx = 0.0
 //! fy = -300.0
 //!
+//! [plant]           # the simulated plant, when it differs from the controllers' model
+//! foot_mass_kg = 0.0  # point mass at the footplate (the patient's foot), unknown to the
+//!                     # controllers; 0: the plant is the controllers' model
+//!
 //! [sim]             # forward simulation (E4, E5, E6, E7)
 //! rate_hz = 1000.0  # controller rate
 //! substeps = 10     # RK4 steps per control period
+//! encoder_counts_per_rev = 0  # 0: exact q and qd fed back; else (>= 16) the controllers see
+//!                             # the angle quantised to this many counts per revolution and a
+//!                             # rate by backward differences of the counts, as on the robot
 //!
 //! [e4]
 //! kp_low = 100.0
 //! kd_low = 2.0
 //! kp_high = 10000.0
 //! kd_high = 200.0
+//!
+//! [e5]
+//! kp = 150.0
+//! kv = 70.0
+//! mismatch_foot_mass_kg = 1.5  # the extra CTC run with a foot unknown to it (0: no such run)
 //! ```
 
 use crate::trajectory::{Direction, DEFAULT_CYCLE_TIME};
@@ -77,6 +89,20 @@ impl LoadConfig {
     }
 }
 
+/// The simulated plant of every closed-loop run (E4 to E7), where it differs from the model the
+/// controllers use. The controllers always use the unmodified model: they do not know about
+/// these changes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// A point mass at the footplate (the patient's foot), kg, finite and non-negative; 0 (the
+    /// default) leaves the plant equal to the controllers' model.
+    pub foot_mass_kg: f64,
+}
+
+/// Smallest non-zero encoder resolution, counts per revolution.
+pub const MIN_ENCODER_COUNTS: u32 = 16;
+
 /// Forward-simulation settings shared by E4 to E7.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -87,6 +113,11 @@ pub struct SimSettings {
     pub substeps: usize,
     /// Viscous damping in the crank bearing, N m s/rad.
     pub joint_damping: f64,
+    /// Encoder resolution, counts per revolution: 0 (the default) feeds the controllers the
+    /// exact angle and rate; otherwise (at least 16) every controller sees the angle quantised
+    /// to this many counts and a rate estimated by the backward difference of consecutive
+    /// samples ([`crate::EncoderFeedback`]), as on the real robot.
+    pub encoder_counts_per_rev: u32,
 }
 
 impl Default for SimSettings {
@@ -95,6 +126,7 @@ impl Default for SimSettings {
             rate_hz: 1000.0,
             substeps: 10,
             joint_damping: 0.0,
+            encoder_counts_per_rev: 0,
         }
     }
 }
@@ -176,6 +208,10 @@ pub struct E5Config {
     pub kp: f64,
     /// Velocity gain, 1/s.
     pub kv: f64,
+    /// The foot mass of the extra CTC run, kg: the plant carries this point mass at the
+    /// footplate (in place of `plant.foot_mass_kg`) and the controller does not know it
+    /// (`e5_ctc_mismatch.csv`); 0 skips the run.
+    pub mismatch_foot_mass_kg: f64,
 }
 
 impl Default for E5Config {
@@ -183,6 +219,7 @@ impl Default for E5Config {
         Self {
             kp: 150.0,
             kv: 70.0,
+            mismatch_foot_mass_kg: 1.5,
         }
     }
 }
@@ -310,6 +347,7 @@ impl Default for E8Config {
 #[serde(deny_unknown_fields, default)]
 pub struct StudyConfig {
     pub load: LoadConfig,
+    pub plant: PlantConfig,
     pub sim: SimSettings,
     pub e1: E1Config,
     pub e2: E2Config,
@@ -428,6 +466,14 @@ impl StudyConfig {
             return Err(invalid("sim.substeps", s.substeps, "must be at most 10000"));
         }
         non_negative("sim.joint_damping", s.joint_damping)?;
+        if s.encoder_counts_per_rev != 0 && s.encoder_counts_per_rev < MIN_ENCODER_COUNTS {
+            return Err(invalid(
+                "sim.encoder_counts_per_rev",
+                s.encoder_counts_per_rev,
+                "must be 0 (exact feedback) or at least 16 counts per revolution",
+            ));
+        }
+        non_negative("plant.foot_mass_kg", self.plant.foot_mass_kg)?;
 
         step("e1.step_deg", self.e1.step_deg)?;
         finite("e1.ik_q_deg", self.e1.ik_q_deg)?;
@@ -460,6 +506,7 @@ impl StudyConfig {
         non_negative("e4.kd_high", g.kd_high)?;
         non_negative("e5.kp", self.e5.kp)?;
         non_negative("e5.kv", self.e5.kv)?;
+        non_negative("e5.mismatch_foot_mass_kg", self.e5.mismatch_foot_mass_kg)?;
 
         let e6 = &self.e6;
         finite("e6.q_deg", e6.q_deg)?;
@@ -530,6 +577,9 @@ mod tests {
         assert_eq!((c.e4.kp_low, c.e4.kd_low), (100.0, 2.0));
         assert_eq!((c.e4.kp_high, c.e4.kd_high), (10_000.0, 200.0));
         assert_eq!((c.e5.kp, c.e5.kv), (150.0, 70.0));
+        assert_eq!(c.e5.mismatch_foot_mass_kg, 1.5);
+        assert_eq!(c.plant.foot_mass_kg, 0.0);
+        assert_eq!(c.sim.encoder_counts_per_rev, 0);
         assert_eq!(c.e7.cycle_time, 1.8);
         assert_eq!(c.e6.force(100.0), [0.0, -100.0]);
         assert_eq!(c.e6.forces(), vec![0.0, 25.0, 50.0, 100.0, 200.0]);
@@ -572,6 +622,19 @@ mod tests {
         assert!(m.contains("e9"), "{m}");
         let m = msg("[sim]\nsubsteps = -3\n");
         assert!(m.contains("substeps") || m.contains("-3"), "{m}");
+        let m = msg("[sim]\nencoder_counts_per_rev = 3\n");
+        assert!(
+            m.contains("sim.encoder_counts_per_rev") && m.contains("= 3"),
+            "{m}"
+        );
+        assert!(StudyConfig::from_toml("[sim]\nencoder_counts_per_rev = 16\n").is_ok());
+        let m = msg("[plant]\nfoot_mass_kg = -1.5\n");
+        assert!(
+            m.contains("plant.foot_mass_kg") && m.contains("-1.5"),
+            "{m}"
+        );
+        let m = msg("[e5]\nmismatch_foot_mass_kg = inf\n");
+        assert!(m.contains("e5.mismatch_foot_mass_kg"), "{m}");
         let m = msg("[e7]\ndirection = \"up\"\n");
         assert!(m.contains("up"), "{m}");
     }

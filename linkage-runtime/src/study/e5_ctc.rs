@@ -2,11 +2,17 @@
 //! the model itself as the controller's model (a perfect model), tracking the E2 plan without
 //! and with the load (the controller does not know the load); compared with high-gain PD.
 //!
-//! Files: `e5_ctc.csv`, `e5_ctc_load.csv` (`t,q_ref,q,qd,tau` at the controller rate),
-//! `e5_ctc.svg`.
+//! One more run, without load: the plant carries a foot mass `e5.mismatch_foot_mass_kg` at the
+//! footplate (in place of `plant.foot_mass_kg`) that the controller's model lacks, so the law no
+//! longer cancels the dynamics exactly (`e5_mismatch_max_err`); 0 skips it.
+//!
+//! Files: `e5_ctc.csv`, `e5_ctc_load.csv`, `e5_ctc_mismatch.csv` (`t,q_ref,q,qd,tau` at the
+//! controller rate), `e5_ctc.svg`.
 
 use super::e4_pd::torque_deviation;
-use super::{add_run, divergence_notes, Context, Experiment, ExperimentResult, Run, Stop};
+use super::{
+    add_run, divergence_notes, with_foot, Context, Experiment, ExperimentResult, Run, Stop,
+};
 use crate::report::Plot;
 use crate::simulate::LogSample;
 use crate::ComputedTorque;
@@ -28,20 +34,47 @@ pub fn ctc_runs(ctx: &Context) -> Result<(Run, Run), Stop> {
     Ok((free, load))
 }
 
+/// The CTC run along the E2 plan without load on the model with `e5.mismatch_foot_mass_kg` at
+/// the footplate (unknown to the controller); `None` when that mass is 0.
+pub fn ctc_mismatch(ctx: &Context) -> Result<Option<Run>, Stop> {
+    let mass = ctx.config.e5.mismatch_foot_mass_kg;
+    let Some(plant) = with_foot(ctx.model, mass) else {
+        return Ok(None);
+    };
+    let plan = ctx.plan()?;
+    let g = &ctx.config.e5;
+    let mut c =
+        ComputedTorque::new(ctx.model, g.kp, g.kv).map_err(|e| Stop::Fail(e.to_string()))?;
+    ctx.simulate_on(
+        &plant,
+        &format!("computed torque with an unknown {mass} kg foot"),
+        &mut c,
+        plan,
+        [0.0, 0.0],
+        None,
+    )
+    .map(Some)
+}
+
 /// Runs E5.
 pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let g = &ctx.config.e5;
     let f = ctx.config.load.force();
-    let mut progress = ctx.progress("E5 CTC simulations", 4);
+    let mut progress = ctx.progress("E5 CTC simulations", 5);
     progress.tick(0);
     let (free, load) = ctc_runs(ctx)?;
     progress.tick(2);
+    let mismatch = ctc_mismatch(ctx)?;
+    progress.tick(3);
     let pd = ctx.pd_high()?;
-    progress.tick(4);
+    progress.tick(5);
 
     let mut out = ExperimentResult::new(Experiment::E5);
-    out.notes
-        .extend(divergence_notes([&free, &load, &pd.free, &pd.load]));
+    out.notes.extend(divergence_notes(
+        [&free, &load, &pd.free, &pd.load]
+            .into_iter()
+            .chain(mismatch.as_ref()),
+    ));
     let label = format!("CTC Kp = {}, Kv = {}", g.kp, g.kv);
     out.metric(
         "e5_max_err",
@@ -60,7 +93,14 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "e5_tau_dev",
         dev,
         "N m",
-        "max |CTC torque - E3 required torque|, perfect model, no load",
+        &if ctx.config.plant.foot_mass_kg > 0.0 {
+            format!(
+                "max |CTC torque - E3 required torque|, no load, the plant's {} kg foot unknown to the controller",
+                ctx.config.plant.foot_mass_kg
+            )
+        } else {
+            "max |CTC torque - E3 required torque|, perfect model, no load".to_string()
+        },
     );
     let peak = free.peak_tau();
     out.metric(
@@ -76,6 +116,22 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "N m",
         "peak |tau|, CTC, with load",
     );
+    let foot = g.mismatch_foot_mass_kg;
+    let mismatch_label = format!("{label}, unknown {foot} kg foot");
+    if let Some(m) = &mismatch {
+        out.metric(
+            "e5_mismatch_max_err",
+            m.max_error(),
+            "rad",
+            &format!("max |q_ref - q|, {mismatch_label} at the footplate, no load"),
+        );
+        out.metric(
+            "e5_mismatch_foot_mass",
+            foot,
+            "kg",
+            "foot mass of the mismatch run, in the plant only (not in the controller's model)",
+        );
+    }
 
     let err = |s: &LogSample| s.error();
     let tau = |s: &LogSample| s.tau;
@@ -99,6 +155,10 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     );
     let p1 = add_run(p1, &label, &free, err);
     let p1 = add_run(p1, "PD high gains", &pd.free, err);
+    let p1 = match &mismatch {
+        Some(m) => add_run(p1, &mismatch_label, m, err),
+        None => p1,
+    };
     let p2 = Plot::new(
         &format!("E5: tracking error with the {load_label} (unknown to the controllers)"),
         "time t (s)",
@@ -128,5 +188,9 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     out.plot("e5_ctc.svg", &[p1, p2, p3, p4])?;
     out.csv("e5_ctc.csv", free.table());
     out.csv("e5_ctc_load.csv", load.table());
+    if let Some(m) = &mismatch {
+        out.csv("e5_ctc_mismatch.csv", m.table());
+    }
+    progress.finish();
     Ok(out)
 }

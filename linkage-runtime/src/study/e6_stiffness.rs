@@ -10,7 +10,9 @@
 //! Linear predictions (small deflection, `J` the footplate Jacobian at the held pose, `F.J` the
 //! generalised force): PD `dq = (F.J - g) / Kp`; CTC `dq = F.J / (d11 Kp)`; impedance
 //! `dq = F.J / (K |J|^2)`, i.e. the footplate yields along its path tangent `t` by `F.t / K`
-//! (the normal component of `F` is carried by the structure).
+//! (the normal component of `F` is carried by the structure). A foot mass on the plant
+//! (`plant.foot_mass_kg`), which the controllers do not know, adds its weight: `g` is the
+//! plant's, and `F.J` gains `-(g_plant - g_model)` for CTC and impedance.
 //!
 //! A second, exact check: the deflection at the static equilibrium of the controller law and the
 //! plant (solved by Newton's method), which the settled simulation must reproduce.
@@ -78,12 +80,18 @@ fn newton(q0: f64, h: impl Fn(f64) -> Option<f64>) -> Option<f64> {
 pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
     let c = &ctx.config;
     let e6 = &c.e6;
-    let model = ctx.model;
+    let (model, plant) = (ctx.model, ctx.plant());
     let q_hold = e6.q_deg.to_radians();
     let hold = Constant::new(q_hold, e6.duration).map_err(|e| Stop::Fail(e.to_string()))?;
     let at = model
         .terms(q_hold, 0.0)
         .map_err(|e| super::kin_fail(q_hold, e))?;
+    let g_plant = plant
+        .terms(q_hold, 0.0)
+        .map_err(|e| super::kin_fail(q_hold, e))?
+        .g;
+    // The weight of a foot the controllers do not know (0 without one).
+    let unknown_g = g_plant - at.g;
     let (x_ref, j) = (at.footplate, at.jacobian);
     let jn = j[0].hypot(j[1]);
     let forces = e6.forces();
@@ -98,31 +106,33 @@ pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
             let (mut controller, dq_linear): (Box<dyn Controller>, f64) = match name {
                 "pd_high" => (
                     Box::new(Pd::new(c.e4.kp_high, c.e4.kd_high).map_err(fail)?),
-                    (fj - at.g) / c.e4.kp_high,
+                    (fj - g_plant) / c.e4.kp_high,
                 ),
                 "ctc" => (
                     Box::new(ComputedTorque::new(model, c.e5.kp, c.e5.kv).map_err(fail)?),
-                    fj / (at.d11 * c.e5.kp),
+                    (fj - unknown_g) / (at.d11 * c.e5.kp),
                 ),
                 _ => (
                     Box::new(Impedance::new(model, e6.impedance_k, e6.impedance_b).map_err(fail)?),
-                    fj / (e6.impedance_k * jn * jn),
+                    (fj - unknown_g) / (e6.impedance_k * jn * jn),
                 ),
             };
             // The static balance of controller and plant at rest (qd = 0, reference at rest):
-            // tau(q) + J(q).F - g(q) = 0.
+            // tau(q) + J(q).F - g_plant(q) = 0, with the controllers' laws on the model (CTC and
+            // impedance compensate the model's gravity g(q)).
             let balance = |q: f64| -> Option<f64> {
                 let m = model.terms(q, 0.0).ok()?;
+                let gp = plant.terms(q, 0.0).ok()?.g;
                 let jf = m.jacobian[0] * f[0] + m.jacobian[1] * f[1];
                 Some(match name {
-                    "pd_high" => c.e4.kp_high * (q_hold - q) + jf - m.g,
-                    "ctc" => m.d11 * c.e5.kp * (q_hold - q) + jf,
+                    "pd_high" => c.e4.kp_high * (q_hold - q) + jf - gp,
+                    "ctc" => m.d11 * c.e5.kp * (q_hold - q) + jf + (m.g - gp),
                     _ => {
                         let spring = [
                             e6.impedance_k * (x_ref[0] - m.footplate[0]) + f[0],
                             e6.impedance_k * (x_ref[1] - m.footplate[1]) + f[1],
                         ];
-                        m.jacobian[0] * spring[0] + m.jacobian[1] * spring[1]
+                        m.jacobian[0] * spring[0] + m.jacobian[1] * spring[1] + (m.g - gp)
                     }
                 })
             };
@@ -223,8 +233,13 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         })
         .collect();
     if !unsettled.is_empty() {
+        let advice = if ctx.config.sim.encoder_counts_per_rev > 0 {
+            "with the encoder (sim.encoder_counts_per_rev) the loop hunts between counts, which a longer run does not remove"
+        } else {
+            "raise e6.duration"
+        };
         out.notes.push(format!(
-            "not settled after {} s (final crank rate above 1e-3 rad/s): {}; raise e6.duration",
+            "not settled after {} s (final crank rate above 1e-3 rad/s): {}; {advice}",
             e6.duration,
             unsettled.join(", ")
         ));

@@ -21,6 +21,16 @@
 //! run is an error ([`StudyError::NothingRan`]). Any other failure (for example a simulation that
 //! diverges with extreme gains) stops the run with an error naming the experiment, before any
 //! file is written.
+//!
+//! # Plant and feedback
+//!
+//! Every closed-loop simulation (E4, E5, E6, E7 tracking) runs on [`Context::plant`]: the model
+//! itself, or with `plant.foot_mass_kg > 0` the model with that point mass at the footplate
+//! ([`WithFootMass`]). The controllers always use the unmodified model: they do not know the
+//! foot. With `sim.encoder_counts_per_rev > 0` every controller is fed through an
+//! [`EncoderFeedback`] (quantised angle, backward-difference rate) instead of the exact state.
+//! When either is set, the summary starts with the rows `plant_foot_mass` (kg) and
+//! `encoder_counts_per_rev` and notes the setting.
 
 pub mod config;
 pub mod e1_kinematics;
@@ -35,9 +45,11 @@ pub mod e8_force_map;
 pub use config::{ConfigError, StudyConfig};
 
 use crate::report::{self, Plot, Progress, ReportError, Summary, Table};
-use crate::simulate::{simulate_partial, ConstantForce, LogSample, SimConfig, SimulationError};
+use crate::simulate::{
+    simulate_partial, ConstantForce, LogSample, SimConfig, SimulationError, WithFootMass,
+};
 use crate::trajectory::{Trajectory, TrajectoryError, WristArcPlan};
-use crate::{Controller, Model};
+use crate::{Controller, EncoderFeedback, Model};
 use std::cell::OnceCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -281,6 +293,11 @@ pub enum Outcome {
 pub struct Computed {
     /// The model's name.
     pub model: &'static str,
+    /// Rows for the summary that describe the run rather than one experiment (the plant's foot
+    /// mass, the encoder), listed first; empty with the default plant and exact feedback.
+    pub settings: Vec<Metric>,
+    /// Notes that describe the run rather than one experiment.
+    pub settings_notes: Vec<String>,
     pub outcomes: Vec<Outcome>,
     /// Wall time of the computation.
     pub elapsed: Duration,
@@ -303,12 +320,17 @@ impl Computed {
         self.results().find(|r| r.experiment == experiment)
     }
 
+    /// Every summary metric: the run's settings rows, then the experiments' metrics in
+    /// experiment order.
+    pub fn metrics(&self) -> impl Iterator<Item = &Metric> {
+        self.settings
+            .iter()
+            .chain(self.results().flat_map(|r| r.metrics.iter()))
+    }
+
     /// The value of a summary metric.
     pub fn metric(&self, name: &str) -> Option<f64> {
-        self.results()
-            .flat_map(|r| r.metrics.iter())
-            .find(|m| m.name == name)
-            .map(|m| m.value)
+        self.metrics().find(|m| m.name == name).map(|m| m.value)
     }
 
     /// A table by file name (e.g. `"e4_pd_high.csv"`).
@@ -330,9 +352,10 @@ impl Computed {
             .collect()
     }
 
-    /// Every note: skipped experiments, then the experiments' own remarks.
+    /// Every note: the run's settings, skipped experiments, then the experiments' own remarks.
     pub fn notes(&self) -> Vec<String> {
-        let mut out = self.skipped();
+        let mut out = self.settings_notes.clone();
+        out.extend(self.skipped());
         for r in self.results() {
             out.extend(r.notes.iter().map(|n| format!("{}: {n}", r.experiment)));
         }
@@ -342,7 +365,7 @@ impl Computed {
     /// The summary table of every metric, in experiment order.
     pub fn summary(&self) -> Summary {
         let mut s = Summary::new(&format!("Study of {}: summary", self.model));
-        for m in self.results().flat_map(|r| r.metrics.iter()) {
+        for m in self.metrics() {
             s.add(&m.name, m.value, &m.unit, &m.description);
         }
         s
@@ -440,8 +463,11 @@ pub fn check_out_dir(dir: &Path) -> Result<(), StudyError> {
 /// Shared state of one study run: the model, the settings, and results several experiments
 /// need (the E2 plan, the high-gain PD runs), computed once on first use.
 pub struct Context<'a> {
+    /// The model, as the controllers know it.
     pub model: &'a dyn Model,
     pub config: &'a StudyConfig,
+    /// The model with `plant.foot_mass_kg` at the footplate, when that is positive.
+    foot: Option<WithFootMass<'a>>,
     show_progress: bool,
     plan: OnceCell<Result<WristArcPlan<'a>, String>>,
     pd_high: OnceCell<PdHighRuns>,
@@ -456,10 +482,14 @@ pub struct PdHighRuns {
 
 impl<'a> Context<'a> {
     /// A context; `show_progress` prints progress lines of the simulations on stderr.
+    ///
+    /// A `plant.foot_mass_kg` that is not finite and non-negative (which
+    /// [`StudyConfig::validate`] rejects) leaves the plant equal to the model.
     pub fn new(model: &'a dyn Model, config: &'a StudyConfig, show_progress: bool) -> Self {
         Self {
             model,
             config,
+            foot: with_foot(model, config.plant.foot_mass_kg),
             show_progress,
             plan: OnceCell::new(),
             pd_high: OnceCell::new(),
@@ -489,6 +519,64 @@ impl<'a> Context<'a> {
             .map_err(|r| Stop::Skip(r.clone()))
     }
 
+    /// The simulated plant: the model, or the model with `plant.foot_mass_kg` at the footplate.
+    /// The controllers keep [`Context::model`].
+    pub fn plant(&self) -> &dyn Model {
+        match &self.foot {
+            Some(f) => f,
+            None => self.model,
+        }
+    }
+
+    /// The rows `plant_foot_mass` and `encoder_counts_per_rev` and a note, when the plant or
+    /// the feedback differ from the defaults (nothing otherwise).
+    pub fn settings(&self) -> (Vec<Metric>, Vec<String>) {
+        let (foot, counts) = (
+            self.config.plant.foot_mass_kg,
+            self.config.sim.encoder_counts_per_rev,
+        );
+        if foot <= 0.0 && counts == 0 {
+            return (Vec::new(), Vec::new());
+        }
+        let metric = |name: &str, value: f64, unit: &str, description: &str| Metric {
+            name: name.to_string(),
+            value,
+            unit: unit.to_string(),
+            description: description.to_string(),
+        };
+        let rows = vec![
+            metric(
+                "plant_foot_mass",
+                foot,
+                "kg",
+                "point mass at the footplate of the simulated plant, unknown to the controllers",
+            ),
+            metric(
+                "encoder_counts_per_rev",
+                counts as f64,
+                "counts",
+                "encoder resolution of the fed-back angle, rate by backward differences (0: exact q, qd)",
+            ),
+        ];
+        let mut parts = Vec::new();
+        if foot > 0.0 {
+            parts.push(format!(
+                "the simulated plant carries a {foot} kg foot mass at the footplate that the controllers do not know (plant.foot_mass_kg)"
+            ));
+        }
+        if counts > 0 {
+            let rate = self.config.sim.rate_hz;
+            parts.push(format!(
+                "the controllers see a {counts}-count/rev encoder angle and its backward-difference rate ({:.3} rad/s per count at {rate} Hz) instead of the exact q, qd (sim.encoder_counts_per_rev)",
+                std::f64::consts::TAU / counts as f64 * rate
+            ));
+        }
+        (
+            rows,
+            vec![format!("closed-loop runs: {}", parts.join("; "))],
+        )
+    }
+
     /// Simulation settings from `[sim]`.
     pub fn sim_config(&self) -> SimConfig {
         SimConfig {
@@ -499,12 +587,26 @@ impl<'a> Context<'a> {
         }
     }
 
-    /// Runs `controller` on the model along `reference` with the constant footplate force
-    /// `force`, for the reference's duration (or `duration`). A divergence (an unstable loop,
-    /// e.g. gains too high for the controller rate on a light model) is a result, not a
-    /// failure: the run keeps its samples up to the divergence and says why it stopped.
+    /// Runs `controller` on [`Context::plant`] along `reference` with the constant footplate
+    /// force `force`, for the reference's duration (or `duration`), through the encoder when
+    /// `sim.encoder_counts_per_rev > 0`. A divergence (an unstable loop, e.g. gains too high
+    /// for the controller rate on a light model) is a result, not a failure: the run keeps its
+    /// samples up to the divergence and says why it stopped.
     pub fn simulate(
         &self,
+        what: &str,
+        controller: &mut dyn Controller,
+        reference: &dyn Trajectory,
+        force: [f64; 2],
+        duration: Option<f64>,
+    ) -> Result<Run, Stop> {
+        self.simulate_on(self.plant(), what, controller, reference, force, duration)
+    }
+
+    /// [`Context::simulate`] on another plant (e.g. one with a different foot mass).
+    pub fn simulate_on(
+        &self,
+        plant: &dyn Model,
         what: &str,
         controller: &mut dyn Controller,
         reference: &dyn Trajectory,
@@ -515,13 +617,14 @@ impl<'a> Context<'a> {
             duration,
             ..self.sim_config()
         };
-        let r = simulate_partial(
-            self.model,
-            controller,
-            reference,
-            &ConstantForce(force),
-            &cfg,
-        );
+        let counts = self.config.sim.encoder_counts_per_rev;
+        let r = if counts > 0 {
+            let mut encoder = EncoderFeedback::new(controller, counts)
+                .map_err(|e| Stop::Fail(format!("{what}: {e}")))?;
+            simulate_partial(plant, &mut encoder, reference, &ConstantForce(force), &cfg)
+        } else {
+            simulate_partial(plant, controller, reference, &ConstantForce(force), &cfg)
+        };
         match r.error {
             None => Ok(Run {
                 log: r.log,
@@ -614,6 +717,15 @@ pub fn divergence_notes<'r>(runs: impl IntoIterator<Item = &'r Run>) -> Vec<Stri
         .collect()
 }
 
+/// `model` with `mass` kg at its footplate; `None` for no (or an invalid) mass.
+pub fn with_foot(model: &dyn Model, mass: f64) -> Option<WithFootMass<'_>> {
+    if mass > 0.0 {
+        WithFootMass::new(model, mass).ok()
+    } else {
+        None
+    }
+}
+
 /// Why the E2 plan does not exist on `model`, for a skip note.
 fn plan_reason(model: &dyn Model, e: &TrajectoryError) -> String {
     format!(
@@ -664,8 +776,21 @@ pub fn compute(
             }
         }
     }
+    let closed_loop = outcomes.iter().any(|o| {
+        matches!(o, Outcome::Ran(r) if matches!(
+            r.experiment,
+            Experiment::E4 | Experiment::E5 | Experiment::E6 | Experiment::E7
+        ))
+    });
+    let (settings, settings_notes) = if closed_loop {
+        ctx.settings()
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let computed = Computed {
         model: model.name(),
+        settings,
+        settings_notes,
         outcomes,
         elapsed: start.elapsed(),
     };
