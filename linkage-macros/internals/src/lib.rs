@@ -1,7 +1,7 @@
 //! The engine behind `linkage!`, as a plain library.
 //!
 //! The pipeline shows in the modules: [`parse`] (tokens -> models-file AST) -> [`model`]
-//! (validated mechanism in SI units, with every error collected and spanned) -> [`derive`]
+//! (validated mechanism in SI units, with every error collected and spanned) -> [`derive`](mod@derive)
 //! (kinematics and Lagrangian dynamics as expressions over [`sym`]) -> [`emit`] (straight-line
 //! Rust). [`expand`] runs the whole pipeline; the proc macro is a one-line wrapper around it.
 
