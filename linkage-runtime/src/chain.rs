@@ -321,136 +321,12 @@ fn dyad(
     Ok(PointState { pos, vel, acc })
 }
 
-/// Hand-built mechanisms shared by the unit tests of this module and of
-/// [`crate::newton_euler`].
-#[cfg(test)]
-pub(crate) mod fixtures {
-    use crate::{LinkDef, MassElement, Mechanism, PointDef, PointKind, Side};
-
-    /// Footplate arm angle relative to the coupler, SPEC section 2.
-    pub const ARM_ANGLE_DEG: f64 = -54.0;
-
-    /// The `GaitTrainer` four-bar of SPEC section 2, SI units. Points in construction order
-    /// `O0, O1, O4, O2, O3`; links `crank, coupler, rocker`.
-    pub fn gait_trainer() -> Mechanism {
-        let (l1, l2, l3, l4) = (0.185, 0.438, 0.176, 0.454);
-        let (s, c) = ARM_ANGLE_DEG.to_radians().sin_cos();
-        let o3 = [l2 + l3 * c, l3 * s];
-        let arm_mid = [l2 + 0.5 * l3 * c, 0.5 * l3 * s];
-        Mechanism {
-            name: "GaitTrainer",
-            points: vec![
-                PointDef {
-                    name: "O0",
-                    kind: PointKind::Ground { at: [0.0, 0.0] },
-                },
-                PointDef {
-                    name: "O1",
-                    kind: PointKind::Crank {
-                        pivot: 0,
-                        length: l1,
-                    },
-                },
-                PointDef {
-                    name: "O4",
-                    kind: PointKind::Ground {
-                        at: [0.5475, 0.330],
-                    },
-                },
-                PointDef {
-                    name: "O2",
-                    kind: PointKind::Dyad {
-                        a: 1,
-                        length_a: l2,
-                        b: 2,
-                        length_b: l4,
-                        side: Side::Right,
-                    },
-                },
-                PointDef {
-                    name: "O3",
-                    kind: PointKind::Rigid { link: 1 },
-                },
-            ],
-            links: vec![
-                LinkDef {
-                    name: "crank",
-                    points: vec![0, 1],
-                    local: vec![[0.0, 0.0], [l1, 0.0]],
-                    masses: vec![MassElement {
-                        mass: 7.7,
-                        com: [0.0, 0.0],
-                        inertia: 0.1318,
-                    }],
-                    driven: true,
-                },
-                LinkDef {
-                    name: "coupler",
-                    points: vec![1, 3, 4],
-                    local: vec![[0.0, 0.0], [l2, 0.0], o3],
-                    masses: vec![
-                        MassElement {
-                            mass: 1.7,
-                            com: [0.5 * l2, 0.0],
-                            inertia: 0.0275,
-                        },
-                        MassElement {
-                            mass: 0.8,
-                            com: arm_mid,
-                            inertia: 0.00223,
-                        },
-                    ],
-                    driven: false,
-                },
-                LinkDef {
-                    name: "rocker",
-                    points: vec![2, 3],
-                    local: vec![[0.0, 0.0], [l4, 0.0]],
-                    masses: vec![MassElement {
-                        mass: 2.4,
-                        com: [0.5 * l4, 0.0],
-                        inertia: 0.04172,
-                    }],
-                    driven: false,
-                },
-            ],
-            footplate: 4,
-            gravity: 9.81,
-        }
-    }
-
-    /// A single driven link (a compound pendulum) turning about the ground point `O0` at the
-    /// origin, its tip `O1` (the footplate) at `length`, one mass element.
-    pub fn pendulum(length: f64, mass: f64, com: [f64; 2], inertia: f64) -> Mechanism {
-        Mechanism {
-            name: "Pendulum",
-            points: vec![
-                PointDef {
-                    name: "O0",
-                    kind: PointKind::Ground { at: [0.0, 0.0] },
-                },
-                PointDef {
-                    name: "O1",
-                    kind: PointKind::Crank { pivot: 0, length },
-                },
-            ],
-            links: vec![LinkDef {
-                name: "crank",
-                points: vec![0, 1],
-                local: vec![[0.0, 0.0], [length, 0.0]],
-                masses: vec![MassElement { mass, com, inertia }],
-                driven: true,
-            }],
-            footplate: 1,
-            gravity: 9.81,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::fixtures::{gait_trainer, ARM_ANGLE_DEG};
     use super::*;
+    use crate::test_models::{
+        gait_trainer, gait_trainer_with, toggle_four_bar, FourBarModel, ARM_ANGLE_DEG,
+    };
     use crate::wrap_angle;
     use proptest::prelude::*;
     use std::f64::consts::PI;
@@ -506,30 +382,18 @@ mod tests {
             solve(&m, 0.0, 0.0, f64::INFINITY),
             Err(LinkageError::NonFinite { name: "qdd", .. })
         ));
-        let mut short = gait_trainer();
-        if let PointKind::Dyad { length_b, .. } = &mut short.points[3].kind {
-            // O2 cannot reach: |O1 O4| >= 0.6393 - 0.185 = 0.4543, so |O1 O4| - L2 > 0.016.
-            *length_b = 0.005;
-        }
+        // O2 cannot reach: |O1 O4| >= 0.6393 - 0.185 = 0.4543, so |O1 O4| - L2 > 0.016.
+        let short = gait_trainer_with(&FourBarModel {
+            l4: 0.005,
+            ..FourBarModel::default()
+        });
         let e = solve(&short, 0.3, 0.0, 0.0).unwrap_err();
         assert!(
             matches!(e, LinkageError::NoClosure { point: "O2", .. }),
             "{e}"
         );
         // A dyad exactly at its toggle: circles of radius 1 centred 2 apart.
-        let mut toggle = gait_trainer();
-        toggle.points[2].kind = PointKind::Ground { at: [3.0, 0.0] };
-        toggle.points[1].kind = PointKind::Crank {
-            pivot: 0,
-            length: 1.0,
-        };
-        toggle.points[3].kind = PointKind::Dyad {
-            a: 1,
-            length_a: 1.0,
-            b: 2,
-            length_b: 1.0,
-            side: Side::Right,
-        };
+        let toggle = toggle_four_bar();
         let e = solve(&toggle, 0.0, 1.0, 0.0).unwrap_err();
         assert!(matches!(e, LinkageError::NoClosure { .. }), "{e}");
     }

@@ -346,7 +346,7 @@ impl<C: Controller> Controller for EncoderFeedback<C> {
 mod tests {
     use super::*;
     use crate::simulate::{simulate, ConstantForce, NoForce, SimConfig};
-    use crate::trajectory::test_models::{FourBarModel, Pendulum, G};
+    use crate::test_models::{FourBarModel, Pendulum, G};
     use crate::{Constant, PolySegment, Trajectory, WristArcPlan};
 
     fn max_error(log: &[crate::LogSample]) -> f64 {

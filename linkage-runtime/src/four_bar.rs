@@ -372,7 +372,7 @@ pub fn dead_centres(model: &dyn Model) -> Result<DeadCentres, FourBarError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::test_models::{FourBarModel, Pendulum};
+    use crate::test_models::{FourBarModel, Pendulum};
 
     #[test]
     fn the_roles_of_the_test_four_bar() {

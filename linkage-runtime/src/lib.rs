@@ -28,6 +28,9 @@ pub mod simulate;
 pub mod study;
 pub mod trajectory;
 
+#[cfg(test)]
+pub(crate) mod test_models;
+
 pub use linkage::{IkSolution, Linkage, LinkageError, Model, OpCounts, Pose, Terms};
 pub use mechanism::{LinkDef, MassElement, Mechanism, PointDef, PointKind, Side};
 pub use real::Real;

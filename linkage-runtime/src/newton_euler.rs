@@ -295,9 +295,9 @@ pub fn inverse_dynamics_at(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::chain::fixtures::{gait_trainer, pendulum};
     use crate::chain::{solve, LinkState, PointState};
-    use crate::{LinkDef, MassElement, Side};
+    use crate::test_models::{gait_trainer, pendulum, toggle_four_bar};
+    use crate::{LinkDef, MassElement};
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -456,22 +456,7 @@ mod tests {
     fn rocker_toggle_is_singular() {
         // Crank 1 m, O4 at (3, 0), coupler and rocker 1 m: at q = 0 the dyad O1-O2-O4 is
         // stretched straight, a toggle of the (undriven) coupler and rocker.
-        let mut m = gait_trainer();
-        m.points[1].kind = PointKind::Crank {
-            pivot: 0,
-            length: 1.0,
-        };
-        m.points[2].kind = PointKind::Ground { at: [3.0, 0.0] };
-        m.points[3].kind = PointKind::Dyad {
-            a: 1,
-            length_a: 1.0,
-            b: 2,
-            length_b: 1.0,
-            side: Side::Right,
-        };
-        m.links[0].local[1] = [1.0, 0.0];
-        m.links[1].local[1] = [1.0, 0.0];
-        m.links[2].local[1] = [1.0, 0.0];
+        let m = toggle_four_bar();
         // The kinematics refuse it (the velocity is undefined there) ...
         let e = inverse_dynamics(&m, 0.0, 0.0, 0.0, [0.0, 0.0]).unwrap_err();
         assert!(

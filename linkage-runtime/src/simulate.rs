@@ -465,7 +465,7 @@ impl Model for WithFootMass<'_> {
 mod tests {
     use super::*;
     use crate::control::{Pd, ZeroTorque};
-    use crate::trajectory::test_models::{FourBarModel, Pendulum, G};
+    use crate::test_models::{FourBarModel, Pendulum, G};
     use crate::{Constant, JointSample};
 
     #[test]

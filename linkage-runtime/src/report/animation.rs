@@ -338,7 +338,8 @@ pub fn write_animation(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::chain::{fixtures, solve};
+    use crate::chain::solve;
+    use crate::test_models::gait_trainer;
 
     const NAMES: [&str; 5] = ["O0", "O1", "O4", "O2", "O3"];
 
@@ -366,7 +367,7 @@ pub(crate) mod tests {
 
     #[test]
     fn animates_every_line_polygon_and_moving_joint() {
-        let mech = fixtures::gait_trainer();
+        let mech = gait_trainer();
         let poses = gait_poses(&mech, 36);
         let trace: Vec<[f64; 2]> = poses.iter().map(|p| p.points[4]).collect();
         let svg = animation_svg(&mech, &poses, 1.8, &trace);
@@ -414,7 +415,7 @@ pub(crate) mod tests {
 
     #[test]
     fn closed_sample_is_not_extended_and_y_points_up() {
-        let mech = fixtures::gait_trainer();
+        let mech = gait_trainer();
         let mut poses = gait_poses(&mech, 12);
         poses.push(poses[0].clone());
         let svg = animation_svg(&mech, &poses, 2.0, &[]);
@@ -435,7 +436,7 @@ pub(crate) mod tests {
 
     #[test]
     fn degenerate_inputs() {
-        let mech = fixtures::gait_trainer();
+        let mech = gait_trainer();
         let empty = animation_svg(&mech, &[], 1.0, &[]);
         assert!(empty.contains("no poses") && !empty.contains("<animate"));
         let mut poses = gait_poses(&mech, 4);
