@@ -1,0 +1,78 @@
+//! The wrist inverse kinematics method.
+
+use super::straight::{Body, Emitted};
+use super::{finite_check, param_loads, param_names, Generated};
+use crate::derive::{Guard, GuardKind};
+use crate::model::Model;
+use proc_macro2::TokenStream;
+use quote::quote;
+
+impl Generated {
+    pub(super) fn wrist_ik(&self, model: &Model) -> TokenStream {
+        let ik = &self.ik;
+        let mut names = vec![quote!(x), quote!(y)];
+        names.extend(param_names(model));
+        let wrist = model.points[model.wrist.point].name.to_string();
+        let other = model.points[model.wrist.other].name.to_string();
+        // The guard's value is the wrist's distance from the other centre, its target the
+        // arc radius.
+        let fail = |gd: &Guard, value: &TokenStream, target: Option<&TokenStream>| {
+            let reason = match target {
+                Some(radius) => quote! {
+                    format!(
+                        "it is {:.6} m from {}, off the arc of radius {:.6} m that it must lie on",
+                        ::linkage_runtime::Real::re(#value), #other, ::linkage_runtime::Real::re(#radius),
+                    )
+                },
+                None if gd.kind == GuardKind::NonNegative => {
+                    quote!(::std::string::String::from(
+                        "the crank and the coupler cannot reach it"
+                    ))
+                }
+                None => quote!(::std::string::String::from("it is on the crank axis")),
+            };
+            quote! {
+                return Err(::linkage_runtime::LinkageError::OutOfReach {
+                    x: ::linkage_runtime::Real::re(x), y: ::linkage_runtime::Real::re(y),
+                    point: #wrist, reason: #reason,
+                });
+            }
+        };
+        let Emitted {
+            statements,
+            roots,
+            used_vars,
+            ..
+        } = Body {
+            graph: &self.ik_graph,
+            roots: &ik.q,
+            guards: &ik.guards,
+            var_names: &names,
+            scalar: quote!(S),
+            fail: &fail,
+        }
+        .emit();
+        let [q_left, q_right] = &roots[..] else {
+            unreachable!("two roots")
+        };
+        let params = param_loads(model, &used_vars, 2);
+        let (cx, cy) = (finite_check(quote!(x), "x"), finite_check(quote!(y), "y"));
+        quote! {
+            /// Both crank angles that put the wrist at `wrist`, which must lie on its arc: a
+            /// point within 0.1 mm of it (a typed-in coordinate) is projected onto it.
+            fn wrist_ik<S: ::linkage_runtime::Real>(&self, wrist: [S; 2])
+                -> ::core::result::Result<[::linkage_runtime::IkSolution<S>; 2], ::linkage_runtime::LinkageError>
+            {
+                let [x, y] = wrist;
+                #cx
+                #cy
+                #params
+                #statements
+                Ok([
+                    ::linkage_runtime::IkSolution { branch: ::linkage_runtime::Side::Left, q: #q_left },
+                    ::linkage_runtime::IkSolution { branch: ::linkage_runtime::Side::Right, q: #q_right },
+                ])
+            }
+        }
+    }
+}
