@@ -136,9 +136,9 @@ impl Generated {
             let driven = link.driven;
             quote!(::linkage_runtime::LinkDef {
                 name: #name,
-                points: vec![#(#pts),*],
-                local: vec![#(#local),*],
-                masses: vec![#(#masses),*],
+                points: ::std::vec::Vec::from([#(#pts),*]),
+                local: ::std::vec::Vec::from([#(#local),*]),
+                masses: ::std::vec::Vec::from([#(#masses),*]),
                 driven: #driven,
             })
         });
@@ -161,8 +161,8 @@ impl Generated {
                 #statements
                 ::linkage_runtime::Mechanism {
                     name: #name,
-                    points: vec![#(#points),*],
-                    links: vec![#(#link_defs),*],
+                    points: ::std::vec::Vec::from([#(#points),*]),
+                    links: ::std::vec::Vec::from([#(#link_defs),*]),
                     footplate: #footplate,
                     gravity: #gravity,
                 }

@@ -101,9 +101,9 @@ impl Generated {
             quote! {
                 ::linkage_runtime::Pose {
                     q,
-                    points: vec![#(#points),*],
-                    link_angles: vec![#(#angles),*],
-                    coms: vec![#(#coms),*],
+                    points: ::std::vec::Vec::from([#(#points),*]),
+                    link_angles: ::std::vec::Vec::from([#(#angles),*]),
+                    coms: ::std::vec::Vec::from([#(#coms),*]),
                     names: Self::POINT_NAMES,
                 }
             }

@@ -95,6 +95,12 @@ impl Body<'_> {
 
     fn literal(&self, c: f64) -> TokenStream {
         let s = &self.scalar;
+        let sign = (c < 0.0).then(|| quote!(-));
+        if s.to_string() == "f64" {
+            // Plain `f64` code reads better with plain literals.
+            let lit = Literal::f64_suffixed(c.abs());
+            return quote!(#sign #lit);
+        }
         let lit = Literal::f64_unsuffixed(c.abs());
         if c < 0.0 {
             quote!(<#s as ::linkage_runtime::Real>::lit(-#lit))
