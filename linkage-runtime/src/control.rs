@@ -64,8 +64,9 @@ pub trait Controller {
         qd: f64,
     ) -> Result<f64, ControlError>;
 
-    /// Forgets any internal state (called at the start of every simulation).
-    fn reset(&mut self);
+    /// Forgets any internal state (called at the start of every simulation); stateless
+    /// controllers keep the default, which does nothing.
+    fn reset(&mut self) {}
 }
 
 impl<C: Controller + ?Sized> Controller for &mut C {
@@ -106,7 +107,6 @@ impl Controller for ZeroTorque {
     fn torque(&mut self, _: f64, _: &JointSample, _: f64, _: f64) -> Result<f64, ControlError> {
         Ok(0.0)
     }
-    fn reset(&mut self) {}
 }
 
 /// Independent-joint PD: `tau = Kp e + Kd edot`, `e = q_ref - q`, `edot = qd_ref - qd`
@@ -147,7 +147,6 @@ impl Controller for Pd {
         check_inputs(reference, q, qd)?;
         Ok(self.law(reference, q, qd))
     }
-    fn reset(&mut self) {}
 }
 
 /// PD plus gravity compensation from a model: `tau = Kp e + Kd edot + g(q)` (measured `q`).
@@ -178,7 +177,6 @@ impl Controller for PdGravity<'_> {
         let g = self.model.terms(q, qd)?.g;
         finite("torque", self.pd.law(reference, q, qd) + g)
     }
-    fn reset(&mut self) {}
 }
 
 /// Computed-torque control (E5):
@@ -216,7 +214,6 @@ impl Controller for ComputedTorque<'_> {
         let v = reference.qdd + self.kv * (reference.qd - qd) + self.kp * (reference.q - q);
         finite("torque", m.d11 * v + m.c11 * qd + m.g)
     }
-    fn reset(&mut self) {}
 }
 
 /// Task-space impedance: the footplate behaves as a spring-damper about the planned path,
@@ -271,7 +268,6 @@ impl Controller for Impedance<'_> {
         }
         finite("torque", tau)
     }
-    fn reset(&mut self) {}
 }
 
 /// Feeds the inner controller with what an incremental encoder gives: the angle quantised to

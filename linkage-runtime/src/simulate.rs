@@ -564,7 +564,6 @@ mod tests {
         ) -> Result<f64, ControlError> {
             Ok(100.0 * qd + 1.0)
         }
-        fn reset(&mut self) {}
     }
 
     struct Broken;
@@ -572,7 +571,6 @@ mod tests {
         fn torque(&mut self, t: f64, _: &JointSample, _: f64, _: f64) -> Result<f64, ControlError> {
             Ok(if t > 0.5 { f64::NAN } else { 0.0 })
         }
-        fn reset(&mut self) {}
     }
 
     #[test]
