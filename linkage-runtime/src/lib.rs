@@ -49,8 +49,8 @@ pub use simulate::{
     SimConfig, SimulationError, WithFootMass,
 };
 pub use trajectory::{
-    Constant, Direction, Hold, JointSample, PolySegment, Revolutions, Trajectory, TrajectoryError,
-    WristArcPlan, WristSample, DEFAULT_CYCLE_TIME,
+    ArcProfile, Constant, Direction, Hold, JointSample, PolySegment, Revolutions, Trajectory,
+    TrajectoryError, WristArcPlan, WristSample, DEFAULT_CYCLE_TIME,
 };
 
 /// Re-exported so generated code and tests name one version of the dual numbers.

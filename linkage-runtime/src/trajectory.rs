@@ -9,8 +9,8 @@
 //!   (this file).
 //! - `joint`: joint-space segments, [`PolySegment`] (cubic, quintic), [`Constant`] and [`Hold`].
 //! - `revolutions`: [`Revolutions`], full crank turns in a [`Direction`] (E7).
-//! - `wrist_arc`: [`WristArcPlan`], the wrist along its rocker arc to a dead centre (E2), and
-//!   its [`WristSample`].
+//! - `wrist_arc`: [`WristArcPlan`], the wrist along its rocker arc to a dead centre (E2), x
+//!   a cubic or quintic in time ([`ArcProfile`]), and its [`WristSample`].
 
 mod joint;
 mod revolutions;
@@ -18,7 +18,7 @@ mod wrist_arc;
 
 pub use joint::{Constant, Hold, PolySegment};
 pub use revolutions::{Direction, Revolutions, DEFAULT_CYCLE_TIME};
-pub use wrist_arc::{WristArcPlan, WristSample};
+pub use wrist_arc::{ArcProfile, WristArcPlan, WristSample};
 
 // The test fixture `crate::test_models` builds its closed form on the same dual helper.
 #[cfg(test)]

@@ -112,6 +112,72 @@ fn e2_reaches_the_folded_dead_centre_with_finite_rate_and_acceleration() {
     assert_eq!(c.metric("e2_qd_end"), Some(qd[1000]));
 }
 
+#[test]
+fn a_quintic_e2_stops_short_of_the_dead_centre_at_rest() {
+    use linkage_runtime::study::config::WristProfile;
+    let mut cfg = StudyConfig::default();
+    cfg.e2.profile = WristProfile::Quintic;
+    cfg.e2.stop_short_deg = 2.0;
+    // 0.1 ms samples: near the end the quintic's |qdd| rises to its peak within ~20 ms.
+    cfg.e2.sample_rate_hz = 10_000.0;
+    let c = study(&[Experiment::E2, Experiment::E3], &cfg);
+    let t = c.table("e2_trajectory.csv").unwrap();
+    let n = 10_000;
+    assert_eq!(t.len(), n + 1);
+    let (q, qd, qdd) = (col(t, "q"), col(t, "qd"), col(t, "qdd"));
+    let dc = dead_centres(&GaitTrainer).unwrap();
+    assert!(q[0].abs() < 1e-12);
+    assert!(
+        (q[n] - (dc.folded - 2f64.to_radians())).abs() < 1e-9,
+        "{} vs {}",
+        q[n],
+        dc.folded
+    );
+    assert!((c.metric("e2_end_dc_gap").unwrap() - 2.0).abs() < 1e-9);
+    // At rest at both ends: wrist velocity and acceleration zero, and so the crank's.
+    for k in [0, n] {
+        for name in ["xd", "yd", "xdd", "ydd"] {
+            assert!(col(t, name)[k].abs() < 1e-12, "{name}[{k}]");
+        }
+        assert!(qd[k].abs() < 1e-12 && qdd[k].abs() < 1e-9, "k = {k}");
+    }
+    // Analytic rates: central differences of the samples agree. Truncation h^2 |q'''| / 6 and
+    // h^2 |q''''| / 6 with |q'''| up to ~1e4 rad/s^3 and |q''''| up to ~1e6 rad/s^4 in the
+    // last 20 ms: 2e-5 rad/s and 2e-3 rad/s^2; tolerances 1e-4 rad/s, 1e-2 rad/s^2 (+ 1e-3
+    // relative; the peak |qdd| is 73 rad/s^2).
+    let h = 1e-4;
+    let mut peak = 0.0f64;
+    for k in 1..n {
+        let fd = (q[k + 1] - q[k - 1]) / (2.0 * h);
+        assert!(
+            (fd - qd[k]).abs() < 1e-4 + 1e-3 * qd[k].abs(),
+            "k = {k}: {fd} vs {}",
+            qd[k]
+        );
+        let fdd = (qd[k + 1] - qd[k - 1]) / (2.0 * h);
+        assert!(
+            (fdd - qdd[k]).abs() < 1e-2 + 1e-3 * qdd[k].abs(),
+            "k = {k}: {fdd} vs {}",
+            qdd[k]
+        );
+        peak = peak.max(qdd[k].abs());
+    }
+    assert_eq!(c.metric("e2_peak_qdd"), Some(peak));
+    assert!(c
+        .notes()
+        .iter()
+        .any(|n| n.contains("quintic") && n.contains("2 deg short")));
+    // The cubic stopping as short also ends at rest, with a finite qdd(T).
+    cfg.e2.profile = WristProfile::Cubic;
+    let c = study(&[Experiment::E2], &cfg);
+    let t = c.table("e2_trajectory.csv").unwrap();
+    assert!(col(t, "qd")[n].abs() < 1e-12 && col(t, "qdd")[n].is_finite());
+    // A stop longer than the motion is a failure of the run, not a skip.
+    cfg.e2.stop_short_deg = 200.0;
+    let e = compute(&GaitTrainer, &cfg, &[Experiment::E2], false).unwrap_err();
+    assert!(e.to_string().contains("e2.stop_short_deg = 200"), "{e}");
+}
+
 // ---------------------------------------------------------------------------------------------
 // E4, E5: tracking, and CTC reproducing the E3 torque
 // ---------------------------------------------------------------------------------------------
@@ -590,6 +656,11 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
     let syntax = toml("syntax.toml", "[e4\nkp_high = 1\n");
     let encoder = toml("encoder.toml", "[sim]\nencoder_counts_per_rev = 3\n");
     let foot = toml("foot.toml", "[plant]\nfoot_mass_kg = -1.5\n");
+    let quintic = toml("quintic.toml", "[e2]\nprofile = \"quintic\"\n");
+    let short = toml(
+        "short.toml",
+        "[e2]\nprofile = \"quintic\"\nstop_short_deg = 1e-5\n",
+    );
     let missing = base.join("missing.toml").to_str().unwrap().to_string();
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (vec!["--config".into(), neg], vec!["e4.kp_high", "-5"]),
@@ -604,6 +675,19 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
         (
             vec!["--config".into(), foot],
             vec!["plant.foot_mass_kg", "-1.5"],
+        ),
+        (
+            vec!["--config".into(), quintic],
+            vec![
+                "e2.profile = quintic",
+                "crank acceleration is unbounded",
+                "profile = \"cubic\"",
+                "e2.stop_short_deg > 0",
+            ],
+        ),
+        (
+            vec!["--config".into(), short],
+            vec!["e2.stop_short_deg", "at least 0.001"],
         ),
         (vec!["--config".into(), missing], vec!["missing.toml"]),
         (

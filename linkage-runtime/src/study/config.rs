@@ -23,6 +23,14 @@
 //!                             # the angle quantised to this many counts per revolution and a
 //!                             # rate by backward differences of the counts, as on the robot
 //!
+//! [e2]             # the planned wrist motion to the folded dead centre (E2, and E3-E5 along it)
+//! profile = "cubic"   # wrist x in time: "cubic" (zero wrist velocity at both ends; the crank
+//!                     # passes the dead centre at a finite rate) or "quintic" (zero velocity
+//!                     # and acceleration; needs stop_short_deg > 0: into the dead centre itself
+//!                     # the crank acceleration is unbounded)
+//! stop_short_deg = 0.0  # end this many degrees of crank angle before the dead centre (0: at
+//!                       # it; else at least 0.001)
+//!
 //! [e4]
 //! kp_low = 100.0
 //! kd_low = 2.0
@@ -35,7 +43,7 @@
 //! mismatch_foot_mass_kg = 1.5  # the extra CTC run with a foot unknown to it (0: no such run)
 //! ```
 
-use crate::trajectory::{Direction, DEFAULT_CYCLE_TIME};
+use crate::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -153,6 +161,31 @@ impl Default for E1Config {
     }
 }
 
+/// The time profile of the E2 wrist x coordinate (TOML: `"cubic"` or `"quintic"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WristProfile {
+    /// Rest-to-rest cubic: zero wrist velocity at both ends ([`ArcProfile::Cubic`]).
+    #[default]
+    Cubic,
+    /// Rest-to-rest quintic: zero wrist velocity and acceleration at both ends
+    /// ([`ArcProfile::Quintic`]); only with `e2.stop_short_deg > 0`.
+    Quintic,
+}
+
+impl From<WristProfile> for ArcProfile {
+    fn from(p: WristProfile) -> Self {
+        match p {
+            WristProfile::Cubic => ArcProfile::Cubic,
+            WristProfile::Quintic => ArcProfile::Quintic,
+        }
+    }
+}
+
+/// Smallest non-zero `e2.stop_short_deg`, degrees: closer targets are snapped onto the dead
+/// centre by the plan (within 1e-6 rad) or are ill-conditioned there.
+pub const MIN_STOP_SHORT_DEG: f64 = 1e-3;
+
 /// E2 (and E3): the planned wrist motion to the folded dead centre.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -163,6 +196,13 @@ pub struct E2Config {
     pub duration: f64,
     /// Sample rate of the E2 and E3 tables, Hz.
     pub sample_rate_hz: f64,
+    /// Time profile of the wrist x coordinate. `Quintic` needs `stop_short_deg > 0`: a
+    /// quintic into the dead centre leaves the crank acceleration unbounded there.
+    pub profile: WristProfile,
+    /// Crank angle, degrees, before the folded dead centre at which the motion ends: 0 (the
+    /// default) ends at the dead centre, otherwise at least [`MIN_STOP_SHORT_DEG`] and less
+    /// than the crank angle from `q0_deg` to the dead centre.
+    pub stop_short_deg: f64,
 }
 
 impl Default for E2Config {
@@ -171,7 +211,16 @@ impl Default for E2Config {
             q0_deg: 0.0,
             duration: 1.0,
             sample_rate_hz: 1000.0,
+            profile: WristProfile::Cubic,
+            stop_short_deg: 0.0,
         }
+    }
+}
+
+impl E2Config {
+    /// Whether the motion ends at the folded dead centre (`stop_short_deg = 0`).
+    pub fn ends_at_dead_centre(&self) -> bool {
+        self.stop_short_deg == 0.0
     }
 }
 
@@ -493,6 +542,29 @@ impl StudyConfig {
             self.e2.sample_rate_hz,
             self.e2.duration,
         )?;
+        let stop = self.e2.stop_short_deg;
+        non_negative("e2.stop_short_deg", stop)?;
+        if stop > 0.0 && stop < MIN_STOP_SHORT_DEG {
+            return Err(invalid(
+                "e2.stop_short_deg",
+                stop,
+                "must be 0 (end at the dead centre) or at least 0.001 degrees (closer targets are snapped onto the dead centre)",
+            ));
+        }
+        if stop >= 360.0 {
+            return Err(invalid(
+                "e2.stop_short_deg",
+                stop,
+                "must be less than the crank angle from e2.q0_deg to the folded dead centre (below 360 degrees)",
+            ));
+        }
+        if self.e2.profile == WristProfile::Quintic && self.e2.ends_at_dead_centre() {
+            return Err(invalid(
+                "e2.profile",
+                "quintic",
+                "E2 ends at the folded dead centre, where the crank acceleration is unbounded with a quintic wrist profile (zero wrist velocity and acceleration at the end give q - q_dc ~ |t - T|^(3/2), so |qdd| ~ |t - T|^(-1/2)); use profile = \"cubic\" or stop short of the dead centre with e2.stop_short_deg > 0",
+            ));
+        }
         samples(
             "sim.rate_hz",
             s.rate_hz * s.substeps as f64,
@@ -583,6 +655,9 @@ mod tests {
         assert_eq!(c.e7.cycle_time, 1.8);
         assert_eq!(c.e6.force(100.0), [0.0, -100.0]);
         assert_eq!(c.e6.forces(), vec![0.0, 25.0, 50.0, 100.0, 200.0]);
+        assert_eq!(c.e2.profile, WristProfile::Cubic);
+        assert_eq!(c.e2.stop_short_deg, 0.0);
+        assert!(c.e2.ends_at_dead_centre());
         // The TOML form reads back to the same configuration.
         assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
     }
@@ -596,6 +671,47 @@ mod tests {
         assert_eq!(c.e7, E7Config::default());
         let c = StudyConfig::from_toml("[e7]\ndirection = \"cw\"\n").unwrap();
         assert_eq!(c.e7.direction, Rotation::Cw);
+        let c =
+            StudyConfig::from_toml("[e2]\nprofile = \"quintic\"\nstop_short_deg = 2.5\n").unwrap();
+        assert_eq!(c.e2.profile, WristProfile::Quintic);
+        assert_eq!(ArcProfile::from(c.e2.profile), ArcProfile::Quintic);
+        assert_eq!((c.e2.stop_short_deg, c.e2.duration), (2.5, 1.0));
+        assert!(!c.e2.ends_at_dead_centre());
+        assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
+        // The cubic may stop short too; the default profile is written as "cubic".
+        let c = StudyConfig::from_toml("[e2]\nstop_short_deg = 1\n").unwrap();
+        assert_eq!(c.e2.profile, WristProfile::Cubic);
+        assert!(StudyConfig::default()
+            .to_toml()
+            .contains("profile = \"cubic\""));
+    }
+
+    #[test]
+    fn a_quintic_into_the_dead_centre_is_rejected_with_the_reason() {
+        let msg = |t: &str| StudyConfig::from_toml(t).unwrap_err().to_string();
+        for text in [
+            "[e2]\nprofile = \"quintic\"\n",
+            "[e2]\nprofile = \"quintic\"\nstop_short_deg = 0.0\n",
+        ] {
+            let m = msg(text);
+            for w in [
+                "e2.profile = quintic",
+                "crank acceleration is unbounded",
+                "quintic wrist profile",
+                "profile = \"cubic\"",
+                "e2.stop_short_deg > 0",
+            ] {
+                assert!(m.contains(w), "`{w}` not in: {m}");
+            }
+        }
+        let m = msg("[e2]\nprofile = \"quintc\"\n");
+        assert!(m.contains("quintc"), "{m}");
+        for bad in ["-1.0", "1e-4", "nan", "400.0"] {
+            let m = msg(&format!(
+                "[e2]\nprofile = \"quintic\"\nstop_short_deg = {bad}\n"
+            ));
+            assert!(m.contains("e2.stop_short_deg"), "{bad}: {m}");
+        }
     }
 
     #[test]

@@ -2,13 +2,14 @@
 //! plant, the settings, the E2 plan and the high-gain PD runs (computed once, on first use);
 //! and closed-loop simulation runs ([`Run`]).
 
+use super::config::WristProfile;
 use super::{log_series, log_table, max_error, Metric, Stop, StudyConfig};
 use crate::report::{Plot, Progress, Table};
 use crate::simulate::{
     simulate_partial, ConstantForce, LogSample, SimConfig, SimulationError, WithFootMass,
 };
-use crate::trajectory::{Trajectory, TrajectoryError, WristArcPlan};
-use crate::{Controller, EncoderFeedback, Model};
+use crate::trajectory::{ArcProfile, Trajectory, TrajectoryError, WristArcPlan};
+use crate::{Controller, DeadCentreKind, EncoderFeedback, Model};
 use std::cell::OnceCell;
 
 /// Shared state of one study run: the model, the settings, and results several experiments
@@ -20,7 +21,7 @@ pub struct Context<'a> {
     /// The model with `plant.foot_mass_kg` at the footplate, when that is positive.
     foot: Option<WithFootMass<'a>>,
     show_progress: bool,
-    plan: OnceCell<Result<WristArcPlan<'a>, String>>,
+    plan: OnceCell<Result<WristArcPlan<'a>, Stop>>,
     pd_high: OnceCell<PdHighRuns>,
 }
 
@@ -56,18 +57,54 @@ impl<'a> Context<'a> {
         }
     }
 
-    /// The E2 plan: the wrist along its arc from `e2.q0_deg` to the folded dead centre in
-    /// `e2.duration`; a [`Stop::Skip`] when the model has no such plan.
+    /// The E2 plan: the wrist along its arc from `e2.q0_deg` to the folded dead centre (or
+    /// `e2.stop_short_deg` before it) in `e2.duration`, wrist x in time the `e2.profile`; a
+    /// [`Stop::Skip`] when the model has no plan to its folded dead centre, a [`Stop::Fail`]
+    /// when it has one but not with these settings (e.g. a stop longer than the motion).
     pub fn plan(&self) -> Result<&WristArcPlan<'a>, Stop> {
         let model = self.model;
         let e2 = &self.config.e2;
-        self.plan
-            .get_or_init(|| {
-                WristArcPlan::to_folded_dead_centre(model, e2.q0_deg.to_radians(), e2.duration)
-                    .map_err(|e| plan_reason(model, &e))
+        let q0 = e2.q0_deg.to_radians();
+        let plan = self.plan.get_or_init(|| {
+            let cubic_to_dc = || WristArcPlan::to_folded_dead_centre(model, q0, e2.duration);
+            if e2.profile == WristProfile::Cubic && e2.ends_at_dead_centre() {
+                return cubic_to_dc().map_err(|e| Stop::Skip(plan_reason(model, &e)));
+            }
+            WristArcPlan::toward_dead_centre(
+                model,
+                q0,
+                DeadCentreKind::Folded,
+                e2.stop_short_deg.to_radians(),
+                e2.duration,
+                e2.profile.into(),
+            )
+            .map_err(|e| match cubic_to_dc() {
+                Err(structural) => Stop::Skip(plan_reason(model, &structural)),
+                Ok(_) => Stop::Fail(format!(
+                    "the E2 plan with e2.profile = {}, e2.stop_short_deg = {}: {e}",
+                    ArcProfile::from(e2.profile),
+                    e2.stop_short_deg
+                )),
             })
-            .as_ref()
-            .map_err(|r| Stop::Skip(r.clone()))
+        });
+        plan.as_ref().map_err(|s| match s {
+            Stop::Skip(r) => Stop::Skip(r.clone()),
+            Stop::Fail(r) => Stop::Fail(r.clone()),
+        })
+    }
+
+    /// What the E2 plan ends at, for labels: `"folded dead centre"`, or with
+    /// `e2.stop_short_deg > 0` `"end, 2.5 deg short of the folded dead centre"`.
+    pub fn plan_end(&self) -> String {
+        let e2 = &self.config.e2;
+        if e2.ends_at_dead_centre() {
+            "folded dead centre".to_string()
+        } else {
+            format!(
+                "end, {} deg short of the folded dead centre",
+                e2.stop_short_deg
+            )
+        }
     }
 
     /// The simulated plant: the model, or the model with `plant.foot_mass_kg` at the footplate.

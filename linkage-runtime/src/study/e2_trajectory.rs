@@ -1,7 +1,7 @@
-//! E2 Planned motion: the wrist along its rocker arc with x a rest-to-rest cubic in time, from
-//! the pose at `e2.q0_deg` to the folded dead centre in `e2.duration`; the crank angle, rate and
-//! acceleration by inverse kinematics, from the analytic derivatives of the plan (no
-//! differencing).
+//! E2 Planned motion: the wrist along its rocker arc with x a rest-to-rest cubic in time (or a
+//! quintic, `e2.profile`), from the pose at `e2.q0_deg` to the folded dead centre (or
+//! `e2.stop_short_deg` before it) in `e2.duration`; the crank angle, rate and acceleration by
+//! inverse kinematics, from the analytic derivatives of the plan (no differencing).
 //!
 //! Files: `e2_trajectory.csv` (`t,x,y,xd,yd,xdd,ydd,q,qd,qdd`; x, y: the wrist, m, m/s, m/s^2;
 //! q in rad, rad/s, rad/s^2), `e2_trajectory.svg`.
@@ -9,7 +9,7 @@
 use super::{max_abs, sample_times, Context, Experiment, ExperimentResult, Stop};
 use crate::four_bar::dead_centres;
 use crate::report::{Plot, Table};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{ArcProfile, Trajectory};
 
 /// The columns of `e2_trajectory.csv`.
 pub const COLUMNS: [&str; 10] = ["t", "x", "y", "xd", "yd", "xdd", "ydd", "q", "qd", "qdd"];
@@ -52,6 +52,25 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let plan = ctx.plan()?;
     let table = table(ctx)?;
     let mut out = ExperimentResult::new(Experiment::E2);
+    let e2 = &ctx.config.e2;
+    let at_dc = e2.ends_at_dead_centre();
+    if !at_dc {
+        out.notes.push(format!(
+            "the wrist x is a rest-to-rest {} in time that ends {} deg short of the folded dead centre, where the crank comes to rest (e2.profile, e2.stop_short_deg)",
+            ArcProfile::from(e2.profile),
+            e2.stop_short_deg
+        ));
+    }
+    let end_what = |at_dc_text: &str, short_text: &str| {
+        if at_dc {
+            at_dc_text.to_string()
+        } else {
+            format!(
+                "{short_text}, {} deg short of the folded dead centre",
+                e2.stop_short_deg
+            )
+        }
+    };
     let col = |n: &str| table.column(n).expect("E2 column");
     let (t, qd, qdd) = (col("t"), col("qd"), col("qdd"));
     let end = plan
@@ -77,13 +96,19 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "e2_qd_end",
         end.qd,
         "rad/s",
-        "crank rate at the dead centre (finite: the crank passes it)",
+        &end_what(
+            "crank rate at the dead centre (finite: the crank passes it)",
+            "crank rate at the end of the plan",
+        ),
     );
     out.metric(
         "e2_qdd_end",
         end.qdd,
         "rad/s^2",
-        "crank acceleration at the dead centre (finite)",
+        &end_what(
+            "crank acceleration at the dead centre (finite)",
+            "crank acceleration at the end of the plan",
+        ),
     );
     out.metric(
         "e2_peak_qd",
@@ -124,13 +149,24 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             "q (rad)",
         )
         .series("q", series("q"))
-        .marker("folded dead centre", dc_time, end.q),
+        .marker(&ctx.plan_end(), dc_time, end.q),
         Plot::new("E2: crank rate", "time t (s)", "qd (rad/s)")
             .series("qd", series("qd"))
-            .marker("finite rate at the dead centre", dc_time, end.qd),
+            .marker(
+                &end_what("finite rate at the dead centre", "rate at the end"),
+                dc_time,
+                end.qd,
+            ),
         Plot::new("E2: crank acceleration", "time t (s)", "qdd (rad/s^2)")
             .series("qdd", series("qdd"))
-            .marker("finite acceleration at the dead centre", dc_time, end.qdd),
+            .marker(
+                &end_what(
+                    "finite acceleration at the dead centre",
+                    "acceleration at the end",
+                ),
+                dc_time,
+                end.qdd,
+            ),
     ];
     out.plot("e2_trajectory.svg", &panels)?;
     out.csv("e2_trajectory.csv", table);

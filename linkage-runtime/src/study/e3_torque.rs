@@ -144,7 +144,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             &format!("with load F = ({}, {}) N", f[0], f[1]),
             pts(|s| s.tau_load),
         )
-        .marker("folded dead centre", end.t, end.tau_load),
+        .marker(&ctx.plan_end(), end.t, end.tau_load),
         Plot::new(
             "E3: terms of the loaded torque",
             "time t (s)",

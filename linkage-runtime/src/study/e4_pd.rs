@@ -79,7 +79,11 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "e4_low_end_err",
         end_err(&low),
         "rad",
-        "|q_ref - q| at the dead centre, low gains",
+        if ctx.config.e2.ends_at_dead_centre() {
+            "|q_ref - q| at the dead centre, low gains"
+        } else {
+            "|q_ref - q| at the end of the plan, low gains"
+        },
     );
     out.metric(
         "e4_high_peak_tau",

@@ -1,6 +1,7 @@
 //! The wrist-arc plan of experiment E2: the wrist along its rocker arc, `x` a rest-to-rest
-//! cubic in time, to a target crank angle that may be a dead centre; the crank angle and its
-//! derivatives in closed form on second-order dual numbers.
+//! cubic (or quintic, [`ArcProfile`]) in time, to a target crank angle that may be a dead
+//! centre (cubic only); the crank angle and its derivatives in closed form on second-order
+//! dual numbers.
 
 use super::{check_time, finite, positive, JointSample, Trajectory, TrajectoryError};
 use crate::four_bar::{norm, sub, GEOMETRY_TOL};
@@ -32,6 +33,52 @@ pub struct WristSample {
     pub acceleration: [f64; 2],
 }
 
+/// The time profile of the wrist x coordinate of a [`WristArcPlan`], both rest-to-rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ArcProfile {
+    /// `x = x0 + (x_T - x0) (3 tau^2 - 2 tau^3)`, `tau = t / T`: zero wrist velocity at both
+    /// ends. Into a dead centre the crank passes it at a finite rate and acceleration.
+    #[default]
+    Cubic,
+    /// `x = x0 + (x_T - x0) (10 tau^3 - 15 tau^4 + 6 tau^5)`: zero wrist velocity and
+    /// acceleration at both ends. Not for a dead-centre target: there `x - x_T ~ (t - T)^3`,
+    /// so `q - q_dc ~ |t - T|^(3/2)` and `|qdd| ~ |t - T|^(-1/2)` is unbounded.
+    Quintic,
+}
+
+impl ArcProfile {
+    /// Lower case name (`"cubic"`, `"quintic"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ArcProfile::Cubic => "cubic",
+            ArcProfile::Quintic => "quintic",
+        }
+    }
+
+    /// `x - x_T` and `E(rho)` with `x - x_T = rho^n E(rho)` (n = 2 cubic, 3 quintic) for
+    /// `rho = (t - T) / T` and `dx = x_T - x0`; `E` is free of the cancellation near the end.
+    fn offset(self, rho: D, dx: f64) -> (D, D) {
+        match self {
+            // 3 tau^2 - 2 tau^3 - 1 = -rho^2 (2 rho + 3).
+            ArcProfile::Cubic => {
+                let big_e = (rho * 2.0 + 3.0) * (-dx);
+                (rho * rho * big_e, big_e)
+            }
+            // 10 tau^3 - 15 tau^4 + 6 tau^5 - 1 = rho^3 (6 rho^2 + 15 rho + 10).
+            ArcProfile::Quintic => {
+                let big_e = ((rho * 6.0 + 15.0) * rho + 10.0) * dx;
+                (rho * rho * rho * big_e, big_e)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for ArcProfile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum End {
     General,
@@ -57,10 +104,10 @@ const IK_WINDOW: f64 = 1e-3;
 /// Largest allowed difference between the model's IK and the plan's closed form, rad.
 const IK_TOL: f64 = 1e-7;
 
-/// E2: the wrist moves along its rocker arc with `x(t)` a rest-to-rest cubic from the wrist at
-/// `q0` (t = 0) to the wrist at a target crank angle (t = T); `y` follows from the arc on the
-/// half (above or below the rocker pivot) the motion stays on; the crank follows by inverse
-/// kinematics on the IK branch of the start pose.
+/// E2: the wrist moves along its rocker arc with `x(t)` a rest-to-rest cubic (or quintic, see
+/// [`ArcProfile`]) from the wrist at `q0` (t = 0) to the wrist at a target crank angle
+/// (t = T); `y` follows from the arc on the half (above or below the rocker pivot) the motion
+/// stays on; the crank follows by inverse kinematics on the IK branch of the start pose.
 ///
 /// # How the derivatives are obtained
 ///
@@ -82,14 +129,24 @@ const IK_TOL: f64 = 1e-7;
 /// analytic function of `t`. So `qd` and `qdd` are finite and continuous up to and including
 /// `t = T`. Targets within 1e-6 rad of a dead centre are snapped onto it.
 ///
+/// The quintic cannot end at a dead centre: there `x - x_T = rho^3 E(rho)`, so
+/// `sqrt(s - L2) ~ |rho|^(3/2)` and `q - q_dc ~ |rho|^(3/2)`: `qd -> 0` but
+/// `|qdd| ~ |rho|^(-1/2) -> infinity`. Such a plan is rejected; a quintic that stops short of
+/// the dead centre ([`WristArcPlan::toward_dead_centre`]) is valid, its peak `|qdd|` growing
+/// like `gap^(-1/3)` as the gap to the dead centre shrinks. (A cubic that stops short has
+/// `qd(T) = 0` and `qdd(T) ~ 1 / gap`: stopping just short of a dead centre is costly either
+/// way.)
+///
 /// Errors at construction: the start within 1e-6 rad of a dead centre (there `dq/dx` is 0/0 at
-/// `t = 0` too; not supported), the arc between start and target crossing the horizontal
-/// through the rocker pivot (x would not be monotonic along it), or a target on the other IK
-/// branch (reaching it along the arc would need a pass through a dead centre).
+/// `t = 0` too; not supported), a quintic to a dead centre, the arc between start and target
+/// crossing the horizontal through the rocker pivot (x would not be monotonic along it), or a
+/// target on the other IK branch (reaching it along the arc would need a pass through a dead
+/// centre).
 pub struct WristArcPlan<'a> {
     model: &'a dyn Model,
     geometry: FourBar,
     duration: f64,
+    profile: ArcProfile,
     branch: Side,
     /// +1 for `Side::Left` (`q = theta + alpha`), -1 for `Side::Right`.
     b: f64,
@@ -118,12 +175,25 @@ pub struct WristArcPlan<'a> {
 
 impl<'a> WristArcPlan<'a> {
     /// Plan from crank angle `q0` to the wrist position of crank angle `q_target` in
-    /// `duration` seconds.
+    /// `duration` seconds, wrist x a rest-to-rest cubic ([`ArcProfile::Cubic`]).
     pub fn new(
         model: &'a dyn Model,
         q0: f64,
         q_target: f64,
         duration: f64,
+    ) -> Result<Self, TrajectoryError> {
+        Self::with_profile(model, q0, q_target, duration, ArcProfile::Cubic)
+    }
+
+    /// [`WristArcPlan::new`] with the wrist x profile `profile`. A [`ArcProfile::Quintic`]
+    /// to a dead centre (a target within 1e-6 rad of one) is rejected
+    /// ([`TrajectoryError::Infeasible`]): the crank acceleration would be unbounded there.
+    pub fn with_profile(
+        model: &'a dyn Model,
+        q0: f64,
+        q_target: f64,
+        duration: f64,
+        profile: ArcProfile,
     ) -> Result<Self, TrajectoryError> {
         let q0 = finite("q0", q0)?;
         let q_target = finite("q_target", q_target)?;
@@ -151,6 +221,17 @@ impl<'a> WristArcPlan<'a> {
         } else {
             (End::General, g.pose_wrist(model, q_target)?)
         };
+        if let (ArcProfile::Quintic, End::DeadCentre(kind)) = (profile, end) {
+            let (name, q_dc) = match kind {
+                DeadCentreKind::Folded => ("folded", q_fold),
+                DeadCentreKind::Extended => ("extended", q_ext),
+            };
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "the target q_target = {q_target} rad is the {name} dead centre ({q_dc} rad), where the crank acceleration is unbounded with a quintic wrist profile (x - x_T ~ (t - T)^3, so q - q_dc ~ |t - T|^(3/2) and |qdd| ~ |t - T|^(-1/2)); use the cubic profile (the crank then passes the dead centre at a finite rate) or stop short of the dead centre"
+                ),
+            });
+        }
         let w0 = g.pose_wrist(model, q0)?;
         for (name, w) in [("start", w0), ("target", w_target)] {
             let off = norm(sub(w, c)) - l4;
@@ -211,6 +292,7 @@ impl<'a> WristArcPlan<'a> {
             model,
             geometry: g,
             duration,
+            profile,
             branch: start.branch,
             b: match start.branch {
                 Side::Left => 1.0,
@@ -257,16 +339,75 @@ impl<'a> WristArcPlan<'a> {
         Ok(plan)
     }
 
-    /// E2: from `q0` to the folded dead centre in `duration` seconds.
+    /// E2: from `q0` to the folded dead centre in `duration` seconds (cubic).
     pub fn to_folded_dead_centre(
         model: &'a dyn Model,
         q0: f64,
         duration: f64,
     ) -> Result<Self, TrajectoryError> {
-        let fold = FourBar::from_model(model)?
-            .dead_centre(DeadCentreKind::Folded)?
-            .0;
-        Self::new(model, q0, fold, duration)
+        Self::toward_dead_centre(
+            model,
+            q0,
+            DeadCentreKind::Folded,
+            0.0,
+            duration,
+            ArcProfile::Cubic,
+        )
+    }
+
+    /// From `q0` toward the `kind` dead centre, stopping `stop_short` rad of crank angle
+    /// before it (0: at it), in `duration` seconds with the wrist x profile `profile`.
+    ///
+    /// The crank moves from `q0` toward the dead centre without passing the other one (the
+    /// motion stays on the start's IK branch), so the target is the dead centre's angle moved
+    /// back by `stop_short` toward `q0`. `stop_short` must be finite, non-negative and less
+    /// than the crank angle from `q0` to the dead centre; a quintic needs
+    /// `stop_short > 1e-6` (closer targets are snapped onto the dead centre, which the quintic
+    /// cannot end at).
+    pub fn toward_dead_centre(
+        model: &'a dyn Model,
+        q0: f64,
+        kind: DeadCentreKind,
+        stop_short: f64,
+        duration: f64,
+        profile: ArcProfile,
+    ) -> Result<Self, TrajectoryError> {
+        let q0 = finite("q0", q0)?;
+        let stop_short = finite("stop_short", stop_short)?;
+        if stop_short < 0.0 {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!("stop_short = {stop_short} rad must not be negative"),
+            });
+        }
+        let g = FourBar::from_model(model)?;
+        let q_dc = g.dead_centre(kind)?.0;
+        if stop_short == 0.0 {
+            return Self::with_profile(model, q0, q_dc, duration, profile);
+        }
+        let other = match kind {
+            DeadCentreKind::Folded => DeadCentreKind::Extended,
+            DeadCentreKind::Extended => DeadCentreKind::Folded,
+        };
+        let q_other = g.dead_centre(other)?.0;
+        let name = match kind {
+            DeadCentreKind::Folded => "folded",
+            DeadCentreKind::Extended => "extended",
+        };
+        // Counter-clockwise if that way the crank meets this dead centre before the other.
+        let ccw = (q_dc - q0).rem_euclid(TAU);
+        let (span, dir) = if ccw < (q_other - q0).rem_euclid(TAU) {
+            (ccw, 1.0)
+        } else {
+            (TAU - ccw, -1.0)
+        };
+        if stop_short >= span {
+            return Err(TrajectoryError::Infeasible {
+                reason: format!(
+                    "stop_short = {stop_short} rad is not less than the crank angle {span} rad from q0 = {q0} rad to the {name} dead centre ({q_dc} rad)"
+                ),
+            });
+        }
+        Self::with_profile(model, q0, q_dc - dir * stop_short, duration, profile)
     }
 
     /// The closed form of the plan at time `t` (already checked to lie in [0, T]).
@@ -275,9 +416,9 @@ impl<'a> WristArcPlan<'a> {
         let (l1, l2, l4) = (g.crank_length, g.coupler_length, g.rocker_length);
         let tt = D::new(t, 1.0, 0.0);
         let rho = (tt - self.duration) / self.duration;
-        // x - x_T = rho^2 E(rho) for the rest-to-rest cubic.
-        let big_e = (rho * 2.0 + 3.0) * (-self.dx);
-        let e = rho * rho * big_e;
+        // x - x_T = rho^n E(rho): n = 2 for the cubic, 3 for the quintic (which never ends at a
+        // dead centre, where the factorisation below needs n = 2).
+        let (e, big_e) = self.profile.offset(rho, self.dx);
         let u = e + self.u_t;
         let h = (-(u * u) + l4 * l4).sqrt();
         // (y - y_T) / (x - x_T) on the arc, free of cancellation.
@@ -352,6 +493,11 @@ impl<'a> WristArcPlan<'a> {
             velocity: [ev.x.v1, ev.y.v1],
             acceleration: [ev.x.v2, ev.y.v2],
         })
+    }
+
+    /// The time profile of the wrist x coordinate.
+    pub fn profile(&self) -> ArcProfile {
+        self.profile
     }
 
     /// The IK branch of the start pose, kept for the whole motion.
@@ -572,5 +718,299 @@ mod tests {
         let reg = WristArcPlan::new(&m, 0.5, 2.0, 1.0).unwrap();
         assert!((reg.sample(1.0).unwrap().q - 2.0).abs() < 1e-10);
         check_derivatives(&reg, 0.5, 1e-5, 1e-5);
+    }
+
+    /// The quintic 10 tau^3 - 15 tau^4 + 6 tau^5 and its first two derivatives in tau.
+    fn quintic(tau: f64) -> [f64; 3] {
+        let t2 = tau * tau;
+        [
+            t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
+            30.0 * t2 * (1.0 - tau) * (1.0 - tau),
+            60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+        ]
+    }
+
+    #[test]
+    fn the_existing_constructors_keep_the_cubic() {
+        let m = FourBarModel::default();
+        assert_eq!(ArcProfile::default(), ArcProfile::Cubic);
+        let e2 = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
+        assert_eq!(e2.profile(), ArcProfile::Cubic);
+        assert_eq!(
+            WristArcPlan::new(&m, 0.5, 2.0, 1.0).unwrap().profile(),
+            ArcProfile::Cubic
+        );
+        // to_folded_dead_centre is toward_dead_centre with no gap and the cubic.
+        let same = WristArcPlan::toward_dead_centre(
+            &m,
+            0.0,
+            DeadCentreKind::Folded,
+            0.0,
+            1.0,
+            ArcProfile::Cubic,
+        )
+        .unwrap();
+        for k in 0..=10 {
+            let t = k as f64 / 10.0;
+            assert_eq!(e2.sample(t).unwrap(), same.sample(t).unwrap());
+        }
+    }
+
+    #[test]
+    fn quintic_plan_is_rest_to_rest_in_wrist_velocity_and_acceleration() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        // A regular target, and one 0.05 rad short of the folded dead centre.
+        let reg = WristArcPlan::with_profile(&m, 0.5, 2.0, 1.5, ArcProfile::Quintic).unwrap();
+        let short = WristArcPlan::toward_dead_centre(
+            &m,
+            0.0,
+            DeadCentreKind::Folded,
+            0.05,
+            1.0,
+            ArcProfile::Quintic,
+        )
+        .unwrap();
+        assert_eq!(short.end_dead_centre(), None);
+        for (plan, q0, q1) in [(&reg, 0.5, 2.0), (&short, 0.0, dc.folded - 0.05)] {
+            assert_eq!(plan.profile(), ArcProfile::Quintic);
+            let tt = plan.duration();
+            // q at the ends is the start and the target; the crank is at rest there too.
+            let (a, b) = (plan.sample(0.0).unwrap(), plan.sample(tt).unwrap());
+            assert!((a.q - q0).abs() < 1e-12, "{} vs {q0}", a.q);
+            assert!(wrap_angle(b.q - q1).abs() < 1e-10, "{} vs {q1}", b.q);
+            assert!((plan.end_q() - b.q).abs() < 1e-15);
+            for s in [a, b] {
+                assert!(s.qd.abs() < 1e-12 && s.qdd.abs() < 1e-9, "{s:?}");
+            }
+            // Zero wrist velocity and acceleration at both ends.
+            for t in [0.0, tt] {
+                let w = plan.wrist(t).unwrap();
+                for i in 0..2 {
+                    assert!(w.velocity[i].abs() < 1e-13, "t = {t}: {w:?}");
+                    assert!(w.acceleration[i].abs() < 1e-12, "t = {t}: {w:?}");
+                }
+            }
+            // x is the quintic in time (position, velocity, acceleration); the wrist stays on
+            // the rocker arc and is reproduced by the model's pose at the planned q.
+            let w0 = m.pose(q0).unwrap().point("O2").unwrap();
+            let wt = m.pose(q1).unwrap().point("O2").unwrap();
+            let dx = wt[0] - w0[0];
+            for k in 0..=20 {
+                let t = tt * k as f64 / 20.0;
+                let p = quintic(t / tt);
+                let w = plan.wrist(t).unwrap();
+                assert!((w.position[0] - (w0[0] + dx * p[0])).abs() < 1e-12);
+                assert!((w.velocity[0] - dx * p[1] / tt).abs() < 1e-12);
+                assert!((w.acceleration[0] - dx * p[2] / (tt * tt)).abs() < 1e-11);
+                let c = m.o4;
+                assert!(((w.position[0] - c[0]).hypot(w.position[1] - c[1]) - m.l4).abs() < 1e-12);
+                let s = plan.sample(t).unwrap();
+                let wm = m.pose(s.q).unwrap().point("O2").unwrap();
+                assert!(
+                    (wm[0] - w.position[0]).abs() < 1e-11 && (wm[1] - w.position[1]).abs() < 1e-11
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn quintic_plan_derivatives_match_central_differences_and_the_model() {
+        let m = FourBarModel::default();
+        let reg = WristArcPlan::with_profile(&m, 0.5, 2.0, 1.5, ArcProfile::Quintic).unwrap();
+        let short = WristArcPlan::toward_dead_centre(
+            &m,
+            0.0,
+            DeadCentreKind::Folded,
+            0.05,
+            1.0,
+            ArcProfile::Quintic,
+        )
+        .unwrap();
+        // h = 1e-5: truncation h^2 |q'''| / 6, with |q'''| up to ~1e4 rad/s^3 near the end of
+        // the short plan (its |qdd| peaks at ~70 rad/s^2 about 20 ms before the end), ~2e-7;
+        // rounding ~1e-16 / 1e-5; tolerance 1e-5 relative.
+        for t in [
+            0.05, 0.2, 0.4, 0.6, 0.8, 0.9, 0.95, 0.98, 0.99, 0.995, 0.999, 0.9999,
+        ] {
+            check_derivatives(&short, t, 1e-5, 1e-5);
+            check_derivatives(&reg, 1.5 * t, 1e-5, 1e-5);
+        }
+        // Against the model: planned wrist velocity = (dw/dq)(q) qd, and acceleration =
+        // (dw/dq) qdd + (d2w/dq2) qd^2, with dw/dq, d2w/dq2 from central differences of the
+        // model's pose (h = 1e-4: O(h^2) truncation ~1e-9, rounding 1e-16 / h^2 ~ 1e-8).
+        for plan in [&reg, &short] {
+            for k in 1..10 {
+                let t = plan.duration() * k as f64 / 10.0;
+                let s = plan.sample(t).unwrap();
+                let w = plan.wrist(t).unwrap();
+                let h = 1e-4;
+                let p = |q: f64| m.pose(q).unwrap().point("O2").unwrap();
+                let (a, o, b) = (p(s.q - h), p(s.q), p(s.q + h));
+                for i in 0..2 {
+                    let j = (b[i] - a[i]) / (2.0 * h);
+                    let jd = (b[i] - 2.0 * o[i] + a[i]) / (h * h);
+                    let v = j * s.qd;
+                    let acc = j * s.qdd + jd * s.qd * s.qd;
+                    assert!((v - w.velocity[i]).abs() < 1e-7, "t = {t}: {v} vs {w:?}");
+                    assert!(
+                        (acc - w.acceleration[i]).abs() < 1e-6,
+                        "t = {t}: {acc} vs {w:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_quintic_into_a_dead_centre_is_rejected_with_the_reason() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        let check = |r: Result<WristArcPlan, TrajectoryError>, kind: &str| {
+            let e = r
+                .err()
+                .expect("a quintic into a dead centre must be rejected");
+            assert!(matches!(e, TrajectoryError::Infeasible { .. }), "{e:?}");
+            let msg = e.to_string();
+            for w in [
+                &format!("{kind} dead centre"),
+                "crank acceleration is unbounded",
+                "quintic wrist profile",
+                "use the cubic profile",
+                "stop short of the dead centre",
+            ] {
+                assert!(msg.contains(w), "`{w}` not in: {msg}");
+            }
+        };
+        check(
+            WristArcPlan::with_profile(&m, 0.0, dc.folded, 1.0, ArcProfile::Quintic),
+            "folded",
+        );
+        check(
+            WristArcPlan::with_profile(&m, 1.0, dc.extended, 0.7, ArcProfile::Quintic),
+            "extended",
+        );
+        // Within the 1e-6 rad snap the target is the dead centre.
+        check(
+            WristArcPlan::with_profile(&m, 0.0, dc.folded - 5e-7, 1.0, ArcProfile::Quintic),
+            "folded",
+        );
+        for stop in [0.0, 5e-7] {
+            check(
+                WristArcPlan::toward_dead_centre(
+                    &m,
+                    0.0,
+                    DeadCentreKind::Folded,
+                    stop,
+                    1.0,
+                    ArcProfile::Quintic,
+                ),
+                "folded",
+            );
+        }
+        // The same targets with the cubic are fine, and so is a quintic 1e-5 rad short.
+        assert!(WristArcPlan::with_profile(&m, 0.0, dc.folded, 1.0, ArcProfile::Cubic).is_ok());
+        assert!(WristArcPlan::new(&m, 1.0, dc.extended, 0.7).is_ok());
+        assert!(WristArcPlan::toward_dead_centre(
+            &m,
+            0.0,
+            DeadCentreKind::Folded,
+            1e-5,
+            1.0,
+            ArcProfile::Quintic
+        )
+        .is_ok());
+    }
+
+    #[test]
+    fn toward_a_dead_centre_stops_the_given_angle_before_it() {
+        let m = FourBarModel::default();
+        for (q0, kind) in [
+            (0.0, DeadCentreKind::Folded),
+            (1.0, DeadCentreKind::Extended),
+        ] {
+            let full = WristArcPlan::toward_dead_centre(&m, q0, kind, 0.0, 1.0, ArcProfile::Cubic)
+                .unwrap();
+            assert_eq!(full.end_dead_centre(), Some(kind));
+            let span = full.end_q() - q0;
+            for profile in [ArcProfile::Cubic, ArcProfile::Quintic] {
+                let short =
+                    WristArcPlan::toward_dead_centre(&m, q0, kind, 0.1, 1.0, profile).unwrap();
+                assert_eq!(short.end_dead_centre(), None);
+                // Same direction, 0.1 rad less far.
+                let d = short.end_q() - q0;
+                assert!(
+                    (d - (span - 0.1 * span.signum())).abs() < 1e-9,
+                    "{kind:?} {profile}: {d} vs {span}"
+                );
+            }
+            // Negative, as far as the dead centre from the start or farther, not finite:
+            // rejected.
+            for stop in [-0.1, span.abs(), span.abs() + 0.5, f64::NAN] {
+                assert!(
+                    WristArcPlan::toward_dead_centre(&m, q0, kind, stop, 1.0, ArcProfile::Cubic)
+                        .is_err(),
+                    "stop_short = {stop}"
+                );
+            }
+        }
+    }
+
+    /// Peak |qdd| of `plan` over its last half, on 4001 points log-spaced in the time to go
+    /// (from 0.5 T down to 1e-9 T; the peak of a quintic short of a dead centre sits at about
+    /// 0.18 T gap^(2/3)).
+    fn peak_qdd(plan: &WristArcPlan) -> f64 {
+        let tt = plan.duration();
+        (0..=4000)
+            .map(|i| {
+                let to_go = 0.5 * 10f64.powf(-8.7 * i as f64 / 4000.0);
+                plan.sample(tt * (1.0 - to_go)).unwrap().qdd.abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_quintic_stopping_short_of_a_dead_centre_needs_more_acceleration_the_closer_it_stops() {
+        // With the target `gap` rad short of the dead centre, x_T - x_dc ~ gap^2 and
+        // q - q_dc ~ sqrt(gap^2 + c |rho|^3): the peak |qdd| sits at |rho| ~ gap^(2/3) and
+        // grows like gap^(-1/3), without bound (at gap = 0, |qdd| ~ |rho|^(-1/2)). Measured on
+        // this fixture: 113, 247, 534 rad/s^2 at gaps of 1e-2, 1e-3, 1e-4 rad (ratios 2.18,
+        // 2.16 per decade; 10^(1/3) = 2.154).
+        let m = FourBarModel::default();
+        let plan = |gap: f64, profile| {
+            WristArcPlan::toward_dead_centre(&m, 0.0, DeadCentreKind::Folded, gap, 1.0, profile)
+                .unwrap()
+        };
+        let gaps = [1e-2, 1e-3, 1e-4];
+        let peaks: Vec<f64> = gaps
+            .iter()
+            .map(|&g| peak_qdd(&plan(g, ArcProfile::Quintic)))
+            .collect();
+        for w in peaks.windows(2) {
+            let ratio = w[1] / w[0];
+            assert!(
+                ratio > 1.9 && ratio < 2.5,
+                "peaks {peaks:?}: ratio {ratio} per decade, expected about 10^(1/3)"
+            );
+        }
+        // So the peak times gap^(1/3) stays put (within 5 %), while the peak itself has grown
+        // more than fourfold over the two decades.
+        let scaled: Vec<f64> = gaps.iter().zip(&peaks).map(|(g, p)| p * g.cbrt()).collect();
+        for s in &scaled {
+            assert!((s / scaled[2] - 1.0).abs() < 0.05, "{scaled:?}");
+        }
+        assert!(peaks[2] > 4.0 * peaks[0], "{peaks:?}");
+        // The cubic into the dead centre itself stays well below all of them; a cubic that
+        // stops short is worse still: it comes to rest, qdd(T) ~ 1 / gap (about 2e3, 2e4,
+        // 2e5 rad/s^2 here).
+        let cubic_dc = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
+        assert!(peak_qdd(&cubic_dc) < 0.5 * peaks[0]);
+        let cubic: Vec<f64> = gaps
+            .iter()
+            .map(|&g| plan(g, ArcProfile::Cubic).sample(1.0).unwrap().qdd.abs())
+            .collect();
+        for w in cubic.windows(2) {
+            assert!((w[1] / w[0] - 10.0).abs() < 0.5, "{cubic:?}");
+        }
     }
 }
