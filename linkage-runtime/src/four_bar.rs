@@ -277,8 +277,13 @@ impl FourBar {
         let cands = circle_intersections(o0, radius, self.rocker_axis, self.rocker_length)
             .ok_or_else(|| FourBarError::Infeasible {
                 reason: format!(
-                    "no {kind:?} dead centre: circle(O0, {radius} m) does not meet the rocker circle (centre {:?}, radius {} m)",
-                    self.rocker_axis, self.rocker_length
+                    "no {} dead centre: the circle of radius {radius:.6} m about the crank axis {} does not meet the circle of radius {:.6} m about {} ({:.6}, {:.6}) m",
+                    format!("{kind:?}").to_lowercase(),
+                    self.name(self.crank_pivot),
+                    self.rocker_length,
+                    self.name(self.rocker_pivot),
+                    self.rocker_axis[0],
+                    self.rocker_axis[1],
                 ),
             })?;
         let tip_of = |w: [f64; 2]| {
