@@ -212,7 +212,7 @@ impl Controller for ComputedTorque<'_> {
         check_inputs(reference, q, qd)?;
         let m = self.model.terms(q, qd)?;
         let v = reference.qdd + self.kv * (reference.qd - qd) + self.kp * (reference.q - q);
-        finite("torque", m.d11 * v + m.c11 * qd + m.g)
+        finite("torque", m.torque(qd, v, [0.0, 0.0]))
     }
 }
 
@@ -260,13 +260,16 @@ impl Controller for Impedance<'_> {
         check_inputs(reference, q, qd)?;
         let m = self.model.terms(q, qd)?;
         let r = self.model.terms(reference.q, reference.qd)?;
-        let mut tau = m.d11 * reference.qdd + m.c11 * qd + m.g;
-        for i in 0..2 {
-            let f = self.k * (r.footplate[i] - m.footplate[i])
-                + self.b * (r.jacobian[i] * reference.qd - m.jacobian[i] * qd);
-            tau += m.jacobian[i] * f;
-        }
-        finite("torque", tau)
+        // The spring-damper force on the footplate enters like a footplate load of the
+        // opposite sign: tau = d11 qdd_ref + c11 qd + g + J^T f.
+        let spring = [0, 1].map(|i| {
+            self.k * (r.footplate[i] - m.footplate[i])
+                + self.b * (r.jacobian[i] * reference.qd - m.jacobian[i] * qd)
+        });
+        finite(
+            "torque",
+            m.torque(qd, reference.qdd, [-spring[0], -spring[1]]),
+        )
     }
 }
 

@@ -34,15 +34,7 @@ where
     let (aw, ah) = area.dim_in_pixel();
     let w = f64::from(aw) - f64::from(MARGIN + MARGIN_RIGHT + Y_LABEL_AREA);
     let h = f64::from(ah) - f64::from(2 * MARGIN + X_LABEL_AREA);
-    let (x0, x1, y0, y1) = panel.ranges(w, h);
-    let mut frame = Frame {
-        x0,
-        x1,
-        y0,
-        y1,
-        w,
-        h,
-    };
+    let mut frame = Frame::of(panel, w, h);
     let legend = if panel.series.len() > 1 {
         let (at, f) = place_legend(panel, frame);
         frame = f;

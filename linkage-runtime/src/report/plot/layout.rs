@@ -78,6 +78,19 @@ pub(super) struct Frame {
 }
 
 impl Frame {
+    /// The frame of `panel` drawn in a `w` x `h` pixel area (axis ranges from its data).
+    pub(super) fn of(panel: &Plot, w: f64, h: f64) -> Frame {
+        let (x0, x1, y0, y1) = panel.ranges(w, h);
+        Frame {
+            x0,
+            x1,
+            y0,
+            y1,
+            w,
+            h,
+        }
+    }
+
     /// Data to pixels relative to the plotting area's top left corner.
     pub(super) fn px(&self, (x, y): (f64, f64)) -> (f64, f64) {
         (

@@ -119,17 +119,7 @@ mod tests {
 
     #[test]
     fn legend_avoids_the_data() {
-        let frame_of = |p: &Plot| {
-            let (x0, x1, y0, y1) = p.ranges(780.0, 220.0);
-            Frame {
-                x0,
-                x1,
-                y0,
-                y1,
-                w: 780.0,
-                h: 220.0,
-            }
-        };
+        let frame_of = |p: &Plot| Frame::of(p, 780.0, 220.0);
         // A rising line takes the upper right corner, the upper left is free.
         let p = Plot::new("t", "x", "y")
             .series("a", vec![(0.0, 0.0), (1.0, 1.0)])

@@ -139,17 +139,7 @@ mod tests {
 
     #[test]
     fn later_series_on_an_earlier_one_are_dashed() {
-        let frame_of = |p: &Plot| {
-            let (x0, x1, y0, y1) = p.ranges(780.0, 220.0);
-            Frame {
-                x0,
-                x1,
-                y0,
-                y1,
-                w: 780.0,
-                h: 220.0,
-            }
-        };
+        let frame_of = |p: &Plot| Frame::of(p, 780.0, 220.0);
         let one = Plot::new("t", "x", "y").series("a", sine(100, 1.0));
         assert_eq!(strokes(&one, &frame_of(&one)), [Stroke::Plain]);
         // Apart: all plain.
