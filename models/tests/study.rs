@@ -33,6 +33,29 @@ fn linkage(args: &[&str]) -> Output {
         .expect("the linkage binary runs")
 }
 
+/// Runs `linkage` expecting success; its stdout.
+fn linkage_ok(args: &[&str]) -> String {
+    let out = linkage(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `linkage --model MODEL study -q --out DIR`, expecting success; its stdout.
+fn quiet_study(model: &str, dir: &Path) -> String {
+    linkage_ok(&[
+        "--model",
+        model,
+        "study",
+        "-q",
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+}
+
 fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
         .unwrap()
@@ -566,8 +589,7 @@ fn the_study_command_writes_every_result() {
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
 
     // A second run replaces the files in place.
-    let again = linkage(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
-    assert!(again.status.success());
+    linkage_ok(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
     assert_eq!(listing(&dir).len(), names.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -577,7 +599,7 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     let dir = scratch("alone");
     let cfg = dir.with_extension("toml");
     std::fs::write(&cfg, "[e7]\ncycle_time = 1.2\n[load]\nfy = -500.0\n").unwrap();
-    let out = linkage(&[
+    linkage_ok(&[
         "study",
         "E7",
         "-q",
@@ -586,11 +608,6 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
         "--config",
         cfg.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let names: Vec<String> = listing(&dir).into_iter().map(|(n, _)| n).collect();
     assert!(
         names
@@ -618,8 +635,7 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
         assert!((load[k] - free[k] - 500.0 * jy).abs() < 1e-9);
     }
     // --print-config shows the effective settings.
-    let out = linkage(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = linkage_ok(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
     assert!(
         text.contains("cycle_time = 1.2")
             && text.contains("kp_high = 10000")
@@ -732,20 +748,7 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
 #[test]
 fn other_models_run_and_skip_what_they_cannot_do() {
     let dir = scratch("drag");
-    let out = linkage(&[
-        "--model",
-        "drag-link",
-        "study",
-        "-q",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = quiet_study("drag-link", &dir);
     assert!(stdout.contains("E2 (planned motion) skipped"), "{stdout}");
     assert!(dir.join("e1_kinematics.csv").exists() && dir.join("e8_force_map.csv").exists());
     assert!(!dir.join("e2_trajectory.csv").exists());
@@ -770,20 +773,7 @@ fn other_models_run_and_skip_what_they_cannot_do() {
     // The crank-rocker runs everything; its light links make the high-gain PD unstable at
     // 1 kHz, which the study reports (infinite error, a note) instead of failing.
     let dir = scratch("crank-rocker");
-    let out = linkage(&[
-        "--model",
-        "crank-rocker",
-        "study",
-        "-q",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stdout = quiet_study("crank-rocker", &dir);
     assert!(stdout.contains("unstable"), "{stdout}");
     assert!(dir.join("e5_ctc.csv").exists());
     std::fs::remove_dir_all(&dir).unwrap();
