@@ -756,14 +756,12 @@ mod tests {
         }
     }
 
-    #[test]
-    fn quintic_plan_is_rest_to_rest_in_wrist_velocity_and_acceleration() {
-        let m = FourBarModel::default();
-        let dc = dead_centres(&m).unwrap();
-        // A regular target, and one 0.05 rad short of the folded dead centre.
-        let reg = WristArcPlan::with_profile(&m, 0.5, 2.0, 1.5, ArcProfile::Quintic).unwrap();
+    /// Quintic plans on `m`: from 0.5 to 2.0 rad in 1.5 s, and from 0 to 0.05 rad short of the
+    /// folded dead centre in 1 s.
+    fn quintic_plans(m: &FourBarModel) -> (WristArcPlan<'_>, WristArcPlan<'_>) {
+        let regular = WristArcPlan::with_profile(m, 0.5, 2.0, 1.5, ArcProfile::Quintic).unwrap();
         let short = WristArcPlan::toward_dead_centre(
-            &m,
+            m,
             0.0,
             DeadCentreKind::Folded,
             0.05,
@@ -771,6 +769,14 @@ mod tests {
             ArcProfile::Quintic,
         )
         .unwrap();
+        (regular, short)
+    }
+
+    #[test]
+    fn quintic_plan_is_rest_to_rest_in_wrist_velocity_and_acceleration() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        let (reg, short) = quintic_plans(&m);
         assert_eq!(short.end_dead_centre(), None);
         for (plan, q0, q1) in [(&reg, 0.5, 2.0), (&short, 0.0, dc.folded - 0.05)] {
             assert_eq!(plan.profile(), ArcProfile::Quintic);
@@ -817,16 +823,7 @@ mod tests {
     #[test]
     fn quintic_plan_derivatives_match_central_differences_and_the_model() {
         let m = FourBarModel::default();
-        let reg = WristArcPlan::with_profile(&m, 0.5, 2.0, 1.5, ArcProfile::Quintic).unwrap();
-        let short = WristArcPlan::toward_dead_centre(
-            &m,
-            0.0,
-            DeadCentreKind::Folded,
-            0.05,
-            1.0,
-            ArcProfile::Quintic,
-        )
-        .unwrap();
+        let (reg, short) = quintic_plans(&m);
         // h = 1e-5: truncation h^2 |q'''| / 6, with |q'''| up to ~1e4 rad/s^3 near the end of
         // the short plan (its |qdd| peaks at ~70 rad/s^2 about 20 ms before the end), ~2e-7;
         // rounding ~1e-16 / 1e-5; tolerance 1e-5 relative.
