@@ -31,15 +31,31 @@ pub struct TorqueSample {
     pub load: f64,
 }
 
+impl TorqueSample {
+    /// Mechanical power with the load, `tau_load qd`, W.
+    pub fn power_load(&self) -> f64 {
+        self.tau_load * self.qd
+    }
+}
+
 /// The required torque along the E2 plan at the E2 sample rate.
 pub fn torque_along_plan(ctx: &Context) -> Result<Vec<TorqueSample>, Stop> {
-    let plan = ctx.plan()?;
+    required_torque(ctx, ctx.plan()?, ctx.config.e2.sample_rate_hz)
+}
+
+/// The required torque (inverse dynamics, without and with the `[load]` force) along
+/// `trajectory`, sampled at `rate` Hz from 0 to its duration inclusive.
+pub fn required_torque(
+    ctx: &Context,
+    trajectory: &dyn Trajectory,
+    rate: f64,
+) -> Result<Vec<TorqueSample>, Stop> {
     let f = ctx.config.load.force();
     let mut out = Vec::new();
-    for t in sample_times(plan.duration(), ctx.config.e2.sample_rate_hz) {
-        let s = plan
+    for t in sample_times(trajectory.duration(), rate) {
+        let s = trajectory
             .sample(t)
-            .map_err(|e| Stop::Fail(format!("the plan at t = {t} s: {e}")))?;
+            .map_err(|e| Stop::Fail(format!("the trajectory at t = {t} s: {e}")))?;
         let m = ctx
             .model
             .terms(s.q, s.qd)

@@ -7,51 +7,21 @@
 //! Files: `e7_cycle.csv` (`t,q,qd,qdd,tau_free,tau_load,power_load`; s, rad, rad/s, rad/s^2,
 //! N m, N m, W), `e7_tracking.csv` (`t,q_ref,q,qd,tau`), `e7_cycle.svg`, `e7_tracking.svg`.
 
-use super::{add_run, max_abs, rms, sample_times, Context, Experiment, ExperimentResult, Stop};
+use super::e3_torque::{required_torque, TorqueSample};
+use super::{add_run, max_abs, rms, Context, Experiment, ExperimentResult, Stop};
 use crate::four_bar::dead_centres;
 use crate::report::{Plot, Table};
-use crate::trajectory::{Direction, Revolutions, Trajectory};
+use crate::trajectory::{Direction, Revolutions};
 use crate::Pd;
 use std::f64::consts::TAU;
 
-/// One sample of the cycle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CycleSample {
-    pub t: f64,
-    pub q: f64,
-    pub qd: f64,
-    pub qdd: f64,
-    pub tau_free: f64,
-    pub tau_load: f64,
-    /// `tau_load * qd`, W.
-    pub power_load: f64,
-}
-
-/// The cycle at `e7.sample_rate_hz`, `t` from 0 to `e7.cycle_time` inclusive.
-pub fn cycle(ctx: &Context) -> Result<Vec<CycleSample>, Stop> {
+/// The required torque over one cycle at `e7.sample_rate_hz`, `t` from 0 to `e7.cycle_time`
+/// inclusive.
+pub fn cycle(ctx: &Context) -> Result<Vec<TorqueSample>, Stop> {
     let c = &ctx.config.e7;
-    let f = ctx.config.load.force();
     let rev = Revolutions::constant(c.q0_deg.to_radians(), 1.0, c.cycle_time, c.direction.into())
         .map_err(|e| Stop::Fail(e.to_string()))?;
-    let mut out = Vec::new();
-    for t in sample_times(rev.duration(), c.sample_rate_hz) {
-        let s = rev.sample(t).map_err(|e| Stop::Fail(e.to_string()))?;
-        let m = ctx
-            .model
-            .terms(s.q, s.qd)
-            .map_err(|e| super::kin_fail(s.q, e))?;
-        let tau_load = m.torque(s.qd, s.qdd, f);
-        out.push(CycleSample {
-            t,
-            q: s.q,
-            qd: s.qd,
-            qdd: s.qdd,
-            tau_free: m.torque(s.qd, s.qdd, [0.0, 0.0]),
-            tau_load,
-            power_load: tau_load * s.qd,
-        });
-    }
-    Ok(out)
+    required_torque(ctx, &rev, c.sample_rate_hz)
 }
 
 /// Runs E7.
@@ -63,15 +33,23 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
 
     let mut table = Table::new(&["t", "q", "qd", "qdd", "tau_free", "tau_load", "power_load"]);
     for s in &samples {
-        table.push_nums(&[s.t, s.q, s.qd, s.qdd, s.tau_free, s.tau_load, s.power_load]);
+        table.push_nums(&[
+            s.t,
+            s.q,
+            s.qd,
+            s.qdd,
+            s.tau_free,
+            s.tau_load,
+            s.power_load(),
+        ]);
     }
     // The cycle is periodic: statistics over [0, T) (the sample at T repeats the one at 0).
-    let period: Vec<&CycleSample> = samples
+    let period: Vec<&TorqueSample> = samples
         .iter()
         .take(samples.len().saturating_sub(1).max(1))
         .collect();
-    let v = |g: fn(&CycleSample) -> f64| period.iter().map(|s| g(s)).collect::<Vec<_>>();
-    let (free, loaded, power) = (v(|s| s.tau_free), v(|s| s.tau_load), v(|s| s.power_load));
+    let v = |g: fn(&TorqueSample) -> f64| period.iter().map(|s| g(s)).collect::<Vec<_>>();
+    let (free, loaded, power) = (v(|s| s.tau_free), v(|s| s.tau_load), v(|s| s.power_load()));
     let omega = TAU / c.cycle_time;
     out.metric(
         "e7_crank_speed",
@@ -152,7 +130,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             .push(format!("no dead centres on this model ({e})")),
     }
 
-    let pts = |g: fn(&CycleSample) -> f64| -> Vec<(f64, f64)> {
+    let pts = |g: fn(&TorqueSample) -> f64| -> Vec<(f64, f64)> {
         samples.iter().map(|s| (s.t, g(s))).collect()
     };
     let mut torque = Plot::new(
@@ -173,7 +151,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "time t (s)",
         "power tau qd (W)",
     )
-    .series("power with load", pts(|s| s.power_load));
+    .series("power with load", pts(|s| s.power_load()));
     for (kind, t, tau) in &dc_marks {
         torque = torque.marker(&format!("{kind} dead centre"), *t, *tau);
         pw = pw.marker(&format!("{kind} dead centre"), *t, tau * sign * omega);
