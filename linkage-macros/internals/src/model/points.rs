@@ -3,99 +3,56 @@
 
 use super::values::{Quantity, Range, Values};
 use super::{Errors, Link, Point, PointKind, Side, Value, Wrist};
-use crate::parse::{Branch, Item, Num, SideAst};
+use crate::parse::{Branch, Item, SideAst};
 use std::collections::HashMap;
 use syn::Ident;
 
-/// A point statement before its names are resolved.
-enum Pending<'a> {
-    Ground(&'a Num, &'a Num),
-    Crank(&'a Ident, &'a Num),
-    Dyad {
-        a: &'a Ident,
-        length_a: &'a Num,
-        b: &'a Ident,
-        length_b: &'a Num,
-        branch: &'a Option<Branch>,
-    },
-    Rigid {
-        from: &'a Ident,
-        distance: &'a Num,
-        angle: &'a Num,
-        line: (&'a Ident, &'a Ident),
-    },
+/// The name a point statement defines, or `None` for other statements.
+fn defined_name(item: &Item) -> Option<&Ident> {
+    match item {
+        Item::Ground { name, .. }
+        | Item::Crank { name, .. }
+        | Item::Dyad { name, .. }
+        | Item::Rigid { name, .. } => Some(name),
+        _ => None,
+    }
 }
 
-impl Pending<'_> {
-    fn dependencies(&self) -> Vec<&Ident> {
-        match self {
-            Pending::Ground(..) => vec![],
-            Pending::Crank(pivot, _) => vec![pivot],
-            Pending::Dyad { a, b, .. } => vec![a, b],
-            Pending::Rigid { from, line, .. } => vec![from, line.0, line.1],
-        }
+/// The points a point statement refers to.
+fn dependencies(item: &Item) -> Vec<&Ident> {
+    match item {
+        Item::Crank { pivot, .. } => vec![pivot],
+        Item::Dyad { a, b, .. } => vec![a, b],
+        Item::Rigid {
+            from,
+            line_from,
+            line_to,
+            ..
+        } => vec![from, line_from, line_to],
+        _ => vec![],
     }
 }
 
 /// The point statements of a model, in statement order, each name once.
 pub struct Definitions<'a> {
-    defs: Vec<(&'a Ident, Pending<'a>)>,
+    defs: Vec<(&'a Ident, &'a Item)>,
     index_of: HashMap<String, usize>,
 }
 
 impl<'a> Definitions<'a> {
     /// Collects the point statements, reporting duplicate names.
     pub fn collect(items: &'a [Item], errors: &mut Errors) -> Definitions<'a> {
-        let mut defs: Vec<(&Ident, Pending)> = Vec::new();
+        let mut defs: Vec<(&Ident, &Item)> = Vec::new();
         for item in items {
-            let (name, pending) = match item {
-                Item::Ground { name, x, y } => (name, Pending::Ground(x, y)),
-                Item::Crank {
-                    name,
-                    pivot,
-                    length,
-                } => (name, Pending::Crank(pivot, length)),
-                Item::Dyad {
-                    name,
-                    a,
-                    length_a,
-                    b,
-                    length_b,
-                    branch,
-                } => (
-                    name,
-                    Pending::Dyad {
-                        a,
-                        length_a,
-                        b,
-                        length_b,
-                        branch,
-                    },
-                ),
-                Item::Rigid {
-                    name,
-                    from,
-                    distance,
-                    angle,
-                    line_from,
-                    line_to,
-                } => (
-                    name,
-                    Pending::Rigid {
-                        from,
-                        distance,
-                        angle,
-                        line: (line_from, line_to),
-                    },
-                ),
-                _ => continue,
+            let Some(name) = defined_name(item) else {
+                continue;
             };
             if let Some((first, _)) = defs.iter().find(|(n, _)| *n == name) {
                 errors.push(name.span(), format!("duplicate point name `{name}`"));
                 errors.push(first.span(), format!("`{name}` is first defined here"));
                 continue;
             }
-            defs.push((name, pending));
+            defs.push((name, item));
         }
         let index_of = defs
             .iter()
@@ -109,8 +66,8 @@ impl<'a> Definitions<'a> {
     /// `None` after reporting an unknown name or a cycle.
     pub fn construction_order(&self, errors: &mut Errors) -> Option<Vec<usize>> {
         let mut unknown = false;
-        for (_, pending) in &self.defs {
-            for dep in pending.dependencies() {
+        for (_, item) in &self.defs {
+            for dep in dependencies(item) {
                 if !self.index_of.contains_key(&dep.to_string()) {
                     errors.push(dep.span(), format!("unknown point `{dep}`"));
                     unknown = true;
@@ -155,7 +112,7 @@ impl TopologicalSort<'_, '_> {
         self.state[d] = State::OnStack;
         self.stack.push(d);
         let defs = &self.defs.defs;
-        for dep in defs[d].1.dependencies() {
+        for dep in dependencies(defs[d].1) {
             let Some(&i) = self.defs.index_of.get(&dep.to_string()) else {
                 continue;
             };
@@ -220,13 +177,13 @@ impl Chain {
         let index = |id: &Ident| position[&defs.index_of[&id.to_string()]];
         let mut chain = Chain::default();
         for &d in order {
-            let (name, pending) = &defs.defs[d];
-            let kind = match pending {
-                Pending::Ground(x, y) => PointKind::Ground {
+            let (name, item) = defs.defs[d];
+            let kind = match item {
+                Item::Ground { x, y, .. } => PointKind::Ground {
                     x: values.value(x, Quantity::Length, "a coordinate", Range::Any, errors),
                     y: values.value(y, Quantity::Length, "a coordinate", Range::Any, errors),
                 },
-                Pending::Crank(pivot, length) => {
+                Item::Crank { pivot, length, .. } => {
                     chain.crank(name, pivot, index(pivot), errors);
                     PointKind::Crank {
                         pivot: index(pivot),
@@ -239,12 +196,13 @@ impl Chain {
                         ),
                     }
                 }
-                Pending::Dyad {
+                Item::Dyad {
                     a,
                     length_a,
                     b,
                     length_b,
                     branch,
+                    ..
                 } => {
                     let side = dyad_side(name, (a, index(a)), (b, index(b)), branch, errors);
                     let la = values.value(
@@ -263,14 +221,17 @@ impl Chain {
                     );
                     chain.dyad(name, (index(a), la), (index(b), lb), side)
                 }
-                Pending::Rigid {
+                Item::Rigid {
                     from,
                     distance,
                     angle,
-                    line,
+                    line_from,
+                    line_to,
+                    ..
                 } => {
-                    let (f, l0, l1) = (index(from), index(line.0), index(line.1));
-                    let link = chain.rigid(name, (from, line), (f, l0, l1), errors);
+                    let (f, l0, l1) = (index(from), index(line_from), index(line_to));
+                    let link =
+                        chain.rigid(name, (from, &(line_from, line_to)), (f, l0, l1), errors);
                     PointKind::Rigid {
                         link,
                         from: f,
@@ -285,9 +246,10 @@ impl Chain {
                         line: (l0, l1),
                     }
                 }
+                _ => unreachable!("definitions hold point statements only"),
             };
             chain.points.push(Point {
-                name: (*name).clone(),
+                name: name.clone(),
                 kind,
             });
         }
