@@ -1,17 +1,38 @@
-//! Crank controllers: independent-joint PD, PD with gravity compensation, computed torque, and
-//! task-space impedance; an encoder wrapper that quantises the angle and estimates the rate by
-//! differencing.
+//! Control laws of the crank as plain structs that a 1 kHz loop calls: independent-joint PD,
+//! PD with gravity compensation, computed torque and task-space impedance, generic over the
+//! scalar (`f32` on a motor drive) and free of allocation.
 //!
-//! Every controller maps (time, reference state, measured `q`, `qd`) to a motor torque. The
-//! model-based ones hold their own `&dyn Model`, which may differ from the plant's (a nominal
-//! model controlling a loaded or mis-identified robot).
+//! A law maps the reference state and the measured `q`, `qd` to a motor torque. The
+//! model-based laws read the model's [`Terms`] that the caller evaluated (at the measured state,
+//! and for impedance also at the reference), so the caller chooses the model, which may differ
+//! from the plant's:
+//!
+//! ```
+//! use linkage_runtime::{ComputedTorque, JointSample, Linkage, Terms};
+//! # fn step<M: Linkage>(model: &M) -> Result<f32, linkage_runtime::ControlError> {
+//! let ctc = ComputedTorque::new(150.0_f32, 70.0)?;
+//! let (q, qd) = (0.3_f32, 1.0);
+//! let reference = JointSample { q: 0.31, qd: 1.0, qdd: 0.0 };
+//! let tau = ctc.torque(&model.terms(q, qd)?, &reference, q, qd)?;
+//! # Ok(tau) }
+//! ```
 
-use crate::{JointSample, LinkageError, Model};
-use std::f64::consts::TAU;
+use crate::{LinkageError, Real, Terms};
 use thiserror::Error;
 
+/// The reference state of the crank at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointSample<S = f64> {
+    /// Crank angle, rad.
+    pub q: S,
+    /// Crank rate, rad/s.
+    pub qd: S,
+    /// Crank acceleration, rad/s^2.
+    pub qdd: S,
+}
+
 /// Why a controller cannot be built or cannot produce a torque.
-#[derive(Clone, Debug, PartialEq, Error)]
+#[derive(Clone, Copy, Debug, PartialEq, Error)]
 pub enum ControlError {
     /// A gain that is negative or not finite.
     #[error("gain {name} must be finite and non-negative, got {value}")]
@@ -27,23 +48,28 @@ pub enum ControlError {
     Linkage(#[from] LinkageError),
 }
 
-fn gain(name: &'static str, value: f64) -> Result<f64, ControlError> {
-    if value.is_finite() && value >= 0.0 {
+fn gain<S: Real>(name: &'static str, value: S) -> Result<S, ControlError> {
+    let v = value.re();
+    if v.is_finite() && v >= 0.0 {
         Ok(value)
     } else {
-        Err(ControlError::InvalidGain { name, value })
+        Err(ControlError::InvalidGain { name, value: v })
     }
 }
 
-fn finite(name: &'static str, value: f64) -> Result<f64, ControlError> {
-    if value.is_finite() {
+/// `value` if it is finite, else [`ControlError::NonFinite`] naming it.
+pub fn finite<S: Real>(name: &'static str, value: S) -> Result<S, ControlError> {
+    if value.re().is_finite() {
         Ok(value)
     } else {
-        Err(ControlError::NonFinite { name, value })
+        Err(ControlError::NonFinite {
+            name,
+            value: value.re(),
+        })
     }
 }
 
-fn check_inputs(reference: &JointSample, q: f64, qd: f64) -> Result<(), ControlError> {
+fn check_inputs<S: Real>(reference: &JointSample<S>, q: S, qd: S) -> Result<(), ControlError> {
     finite("reference q", reference.q)?;
     finite("reference qd", reference.qd)?;
     finite("reference qdd", reference.qdd)?;
@@ -52,74 +78,17 @@ fn check_inputs(reference: &JointSample, q: f64, qd: f64) -> Result<(), ControlE
     Ok(())
 }
 
-/// A crank controller, called once per control period.
-pub trait Controller {
-    /// Motor torque (N m) at time `t` (s) for the reference state `reference` and the measured
-    /// crank angle `q` (rad) and rate `qd` (rad/s).
-    fn torque(
-        &mut self,
-        t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError>;
-
-    /// Forgets any internal state (called at the start of every simulation); stateless
-    /// controllers keep the default, which does nothing.
-    fn reset(&mut self) {}
-}
-
-impl<C: Controller + ?Sized> Controller for &mut C {
-    fn torque(
-        &mut self,
-        t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
-        (**self).torque(t, reference, q, qd)
-    }
-    fn reset(&mut self) {
-        (**self).reset()
-    }
-}
-
-impl<C: Controller + ?Sized> Controller for Box<C> {
-    fn torque(
-        &mut self,
-        t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
-        (**self).torque(t, reference, q, qd)
-    }
-    fn reset(&mut self) {
-        (**self).reset()
-    }
-}
-
-/// No torque at all: the linkage swings freely (for energy checks and free-fall studies).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ZeroTorque;
-
-impl Controller for ZeroTorque {
-    fn torque(&mut self, _: f64, _: &JointSample, _: f64, _: f64) -> Result<f64, ControlError> {
-        Ok(0.0)
-    }
-}
-
 /// Independent-joint PD: `tau = Kp e + Kd edot`, `e = q_ref - q`, `edot = qd_ref - qd`
 /// (E4; no model, so gravity and the load show up as a steady error of about `g(q) / Kp`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pd {
-    kp: f64,
-    kd: f64,
+pub struct Pd<S = f64> {
+    kp: S,
+    kd: S,
 }
 
-impl Pd {
+impl<S: Real> Pd<S> {
     /// `kp` in N m/rad, `kd` in N m s/rad, both finite and non-negative.
-    pub fn new(kp: f64, kd: f64) -> Result<Self, ControlError> {
+    pub fn new(kp: S, kd: S) -> Result<Self, ControlError> {
         Ok(Self {
             kp: gain("Kp", kp)?,
             kd: gain("Kd", kd)?,
@@ -127,55 +96,45 @@ impl Pd {
     }
 
     /// `(Kp, Kd)`.
-    pub fn gains(&self) -> (f64, f64) {
+    pub fn gains(&self) -> (S, S) {
         (self.kp, self.kd)
     }
 
-    fn law(&self, reference: &JointSample, q: f64, qd: f64) -> f64 {
+    /// The motor torque.
+    pub fn torque(&self, reference: &JointSample<S>, q: S, qd: S) -> Result<S, ControlError> {
+        check_inputs(reference, q, qd)?;
+        Ok(self.law(reference, q, qd))
+    }
+
+    fn law(&self, reference: &JointSample<S>, q: S, qd: S) -> S {
         self.kp * (reference.q - q) + self.kd * (reference.qd - qd)
     }
 }
 
-impl Controller for Pd {
-    fn torque(
-        &mut self,
-        _t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
-        check_inputs(reference, q, qd)?;
-        Ok(self.law(reference, q, qd))
-    }
+/// PD plus gravity compensation: `tau = Kp e + Kd edot + g(q)` (measured `q`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PdGravity<S = f64> {
+    pd: Pd<S>,
 }
 
-/// PD plus gravity compensation from a model: `tau = Kp e + Kd edot + g(q)` (measured `q`).
-pub struct PdGravity<'a> {
-    pd: Pd,
-    model: &'a dyn Model,
-}
-
-impl<'a> PdGravity<'a> {
-    /// PD gains as for [`Pd::new`]; `model` supplies `g(q)`.
-    pub fn new(model: &'a dyn Model, kp: f64, kd: f64) -> Result<Self, ControlError> {
+impl<S: Real> PdGravity<S> {
+    /// PD gains as for [`Pd::new`].
+    pub fn new(kp: S, kd: S) -> Result<Self, ControlError> {
         Ok(Self {
             pd: Pd::new(kp, kd)?,
-            model,
         })
     }
-}
 
-impl Controller for PdGravity<'_> {
-    fn torque(
-        &mut self,
-        _t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
+    /// The motor torque, with `measured` the model's terms at the measured state.
+    pub fn torque(
+        &self,
+        measured: &Terms<S>,
+        reference: &JointSample<S>,
+        q: S,
+        qd: S,
+    ) -> Result<S, ControlError> {
         check_inputs(reference, q, qd)?;
-        let g = self.model.terms(q, qd)?.g;
-        finite("torque", self.pd.law(reference, q, qd) + g)
+        finite("torque", self.pd.law(reference, q, qd) + measured.g)
     }
 }
 
@@ -183,36 +142,34 @@ impl Controller for PdGravity<'_> {
 /// `tau = d11(q) (qdd_ref + Kv edot + Kp e) + c11(q, qd) qd + g(q)` with the controller's model
 /// at the measured state. With a perfect model and no load the error obeys
 /// `ë + Kv ė + Kp e = 0`.
-pub struct ComputedTorque<'a> {
-    kp: f64,
-    kv: f64,
-    model: &'a dyn Model,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ComputedTorque<S = f64> {
+    kp: S,
+    kv: S,
 }
 
-impl<'a> ComputedTorque<'a> {
+impl<S: Real> ComputedTorque<S> {
     /// `kp` in 1/s^2, `kv` in 1/s (they shape the error dynamics, not torques), both finite and
     /// non-negative.
-    pub fn new(model: &'a dyn Model, kp: f64, kv: f64) -> Result<Self, ControlError> {
+    pub fn new(kp: S, kv: S) -> Result<Self, ControlError> {
         Ok(Self {
             kp: gain("Kp", kp)?,
             kv: gain("Kv", kv)?,
-            model,
         })
     }
-}
 
-impl Controller for ComputedTorque<'_> {
-    fn torque(
-        &mut self,
-        _t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
+    /// The motor torque, with `measured` the model's terms at the measured state.
+    pub fn torque(
+        &self,
+        measured: &Terms<S>,
+        reference: &JointSample<S>,
+        q: S,
+        qd: S,
+    ) -> Result<S, ControlError> {
         check_inputs(reference, q, qd)?;
-        let m = self.model.terms(q, qd)?;
         let v = reference.qdd + self.kv * (reference.qd - qd) + self.kp * (reference.q - q);
-        finite("torque", m.torque(qd, v, [0.0, 0.0]))
+        let zero = S::lit(0.0);
+        finite("torque", measured.torque(qd, v, [zero, zero]))
     }
 }
 
@@ -232,34 +189,33 @@ impl Controller for ComputedTorque<'_> {
 /// For a small deflection the footplate is displaced along the tangent by `(F . t) / K`; the
 /// normal component of `F` is carried by the linkage's structure and causes no displacement.
 /// The equivalent joint stiffness is `K |J|^2` (N m/rad).
-pub struct Impedance<'a> {
-    k: f64,
-    b: f64,
-    model: &'a dyn Model,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impedance<S = f64> {
+    k: S,
+    b: S,
 }
 
-impl<'a> Impedance<'a> {
+impl<S: Real> Impedance<S> {
     /// `stiffness` K in N/m, `damping` B in N s/m, both finite and non-negative.
-    pub fn new(model: &'a dyn Model, stiffness: f64, damping: f64) -> Result<Self, ControlError> {
+    pub fn new(stiffness: S, damping: S) -> Result<Self, ControlError> {
         Ok(Self {
             k: gain("K", stiffness)?,
             b: gain("B", damping)?,
-            model,
         })
     }
-}
 
-impl Controller for Impedance<'_> {
-    fn torque(
-        &mut self,
-        _t: f64,
-        reference: &JointSample,
-        q: f64,
-        qd: f64,
-    ) -> Result<f64, ControlError> {
+    /// The motor torque, with `measured` the model's terms at the measured state and `planned`
+    /// those at the reference state `(reference.q, reference.qd)`.
+    pub fn torque(
+        &self,
+        measured: &Terms<S>,
+        planned: &Terms<S>,
+        reference: &JointSample<S>,
+        q: S,
+        qd: S,
+    ) -> Result<S, ControlError> {
         check_inputs(reference, q, qd)?;
-        let m = self.model.terms(q, qd)?;
-        let r = self.model.terms(reference.q, reference.qd)?;
+        let (m, r) = (measured, planned);
         // The spring-damper force on the footplate enters like a footplate load of the
         // opposite sign: tau = d11 qdd_ref + c11 qd + g + J^T f.
         let spring = [0, 1].map(|i| {
@@ -270,277 +226,5 @@ impl Controller for Impedance<'_> {
             "torque",
             m.torque(qd, reference.qdd, [-spring[0], -spring[1]]),
         )
-    }
-}
-
-/// Feeds the inner controller with what an incremental encoder gives: the angle quantised to
-/// `counts_per_rev` counts per revolution and the rate estimated by a backward difference of
-/// consecutive quantised samples, `(q_k - q_{k-1}) / (t_k - t_{k-1})` (zero at the first sample
-/// after a reset). The measured rate passed in is ignored.
-///
-/// At 1 kHz and 4096 counts/rev one count is 1.53 mrad, so the rate estimate has a resolution
-/// of 1.53 rad/s: it is the differencing, not the quantisation of the angle, that limits PD
-/// damping gains.
-pub struct EncoderFeedback<C> {
-    inner: C,
-    resolution: f64,
-    previous: Option<(f64, f64)>,
-    last_rate: f64,
-}
-
-impl<C: Controller> EncoderFeedback<C> {
-    /// Wraps `inner` with an encoder of `counts_per_rev` counts per revolution (at least 1).
-    pub fn new(inner: C, counts_per_rev: u32) -> Result<Self, ControlError> {
-        if counts_per_rev == 0 {
-            return Err(ControlError::InvalidEncoder {
-                counts: counts_per_rev,
-            });
-        }
-        Ok(Self {
-            inner,
-            resolution: TAU / counts_per_rev as f64,
-            previous: None,
-            last_rate: 0.0,
-        })
-    }
-
-    /// The wrapped controller.
-    pub fn inner(&self) -> &C {
-        &self.inner
-    }
-
-    /// The angle the encoder reports for a true angle `q`.
-    pub fn quantise(&self, q: f64) -> f64 {
-        (q / self.resolution).round() * self.resolution
-    }
-}
-
-impl<C: Controller> Controller for EncoderFeedback<C> {
-    fn torque(
-        &mut self,
-        t: f64,
-        reference: &JointSample,
-        q: f64,
-        _qd: f64,
-    ) -> Result<f64, ControlError> {
-        finite("t", t)?;
-        let qm = self.quantise(finite("measured q", q)?);
-        let rate = match self.previous {
-            Some((tp, qp)) if t > tp => (qm - qp) / (t - tp),
-            Some(_) => self.last_rate,
-            None => 0.0,
-        };
-        self.previous = Some((t, qm));
-        self.last_rate = rate;
-        self.inner.torque(t, reference, qm, rate)
-    }
-    fn reset(&mut self) {
-        self.previous = None;
-        self.last_rate = 0.0;
-        self.inner.reset();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::simulate::{simulate, ConstantForce, NoForce, SimConfig};
-    use crate::test_models::{FourBarModel, Pendulum, G};
-    use crate::{Constant, PolySegment, Trajectory, WristArcPlan};
-
-    fn max_error(log: &[crate::LogSample]) -> f64 {
-        log.iter()
-            .map(|s| (s.q_ref - s.q).abs())
-            .fold(0.0, f64::max)
-    }
-
-    #[test]
-    fn gains_are_validated_with_the_offending_value() {
-        let m = Pendulum::default();
-        assert_eq!(
-            Pd::new(-1.0, 2.0),
-            Err(ControlError::InvalidGain {
-                name: "Kp",
-                value: -1.0
-            })
-        );
-        let e = ComputedTorque::new(&m, 150.0, f64::NAN).err().unwrap();
-        assert!(e.to_string().contains("Kv") && e.to_string().contains("NaN"));
-        let e = Impedance::new(&m, -5.0, 1.0).err().unwrap();
-        assert!(e.to_string().contains("-5"), "{e}");
-        assert!(matches!(
-            EncoderFeedback::new(ZeroTorque, 0),
-            Err(ControlError::InvalidEncoder { counts: 0 })
-        ));
-        let mut pd = Pd::new(1.0, 1.0).unwrap();
-        assert!(matches!(
-            pd.torque(0.0, &JointSample::default(), f64::NAN, 0.0),
-            Err(ControlError::NonFinite { .. })
-        ));
-    }
-
-    #[test]
-    fn high_gain_pd_tracks_better_than_low_gain_pd() {
-        // E4 gains on the test pendulum, quintic swing of 1 rad in 1 s against gravity.
-        let m = Pendulum::default();
-        let r = PolySegment::quintic_rest(-0.5, 0.5, 1.0).unwrap();
-        let run = |kp, kd| {
-            let mut c = Pd::new(kp, kd).unwrap();
-            simulate(&m, &mut c, &r, &NoForce, &SimConfig::default()).unwrap()
-        };
-        let low = max_error(&run(100.0, 2.0));
-        let high = max_error(&run(10_000.0, 200.0));
-        // Gravity torque up to m g r = 7.4 N m plus d11 qdd: the low-gain error is of order
-        // 0.1 rad (0.13 seen), the high-gain one about 100 times smaller (9e-4 seen); require
-        // at least a factor 20.
-        assert!(high * 20.0 < low, "low {low} rad, high {high} rad");
-        assert!(high < 2e-3, "high-gain error {high} rad");
-    }
-
-    #[test]
-    fn pd_settles_with_the_gravity_error_and_gravity_compensation_removes_it() {
-        let m = Pendulum::default();
-        let hold = Constant::new(0.0, 3.0).unwrap();
-        let kp = 500.0;
-        let mut pd = Pd::new(kp, 20.0).unwrap();
-        let log = simulate(&m, &mut pd, &hold, &NoForce, &SimConfig::default()).unwrap();
-        let e = log.last().unwrap().q_ref - log.last().unwrap().q;
-        // Steady state Kp e = g(q) with g(q) = m g r cos q ~ m g r (q ~ -6e-3 rad, cos ~ 1):
-        // 1e-3 relative covers the cos q and the residual transient.
-        let g = m.m * G * m.r;
-        assert!((kp * e - g).abs() < 1e-3 * g, "Kp e = {}, g = {g}", kp * e);
-        let mut pdg = PdGravity::new(&m, kp, 20.0).unwrap();
-        let log = simulate(&m, &mut pdg, &hold, &NoForce, &SimConfig::default()).unwrap();
-        assert!(log.last().unwrap().q.abs() < 1e-9);
-    }
-
-    #[test]
-    fn computed_torque_with_a_perfect_model_reproduces_inverse_dynamics() {
-        let m = Pendulum::default();
-        let r = PolySegment::quintic_rest(-0.5, 1.0, 1.0).unwrap();
-        // Exactly on the reference the law is the inverse dynamics (only rounding differs).
-        let mut c = ComputedTorque::new(&m, 150.0, 70.0).unwrap();
-        for k in 0..=10 {
-            let s = r.sample(k as f64 / 10.0).unwrap();
-            let tau = c.torque(0.0, &s, s.q, s.qd).unwrap();
-            let id = m.torque(s.q, s.qd, s.qdd, [0.0, 0.0]).unwrap();
-            assert!((tau - id).abs() < 1e-12, "{tau} vs {id}");
-        }
-        // In closed loop the only disturbance is the zero-order hold: over each period the
-        // needed torque drifts by tau' dt while the applied one is held, and the slow error
-        // mode of Kp = 150, Kv = 70 (pole at -2.2 1/s) integrates this lag, so the applied
-        // torque differs from the inverse dynamics on the reference by O(tau' dt), first order
-        // in the control period (|tau'| <= ~40 N m/s here, so <= ~0.02 N m at 1 kHz). Checked:
-        // below 3e-3 of the peak torque at 1 kHz, and about ten times smaller at 10 kHz.
-        let mut deviation = |rate: f64| {
-            let cfg = SimConfig {
-                control_rate: rate,
-                ..SimConfig::default()
-            };
-            let log = simulate(&m, &mut c, &r, &NoForce, &cfg).unwrap();
-            let (mut worst, mut peak) = (0.0f64, 0.0f64);
-            for s in &log {
-                let id = m.torque(s.q_ref, s.qd_ref, s.qdd_ref, [0.0, 0.0]).unwrap();
-                worst = worst.max((s.tau - id).abs());
-                peak = peak.max(id.abs());
-            }
-            (worst, peak, max_error(&log))
-        };
-        let (w1, peak, e1) = deviation(1000.0);
-        let (w10, _, e10) = deviation(10_000.0);
-        assert!(w1 < 3e-3 * peak, "1 kHz: {w1} N m of peak {peak} N m");
-        assert!(w10 < 3e-4 * peak, "10 kHz: {w10} N m of peak {peak} N m");
-        let ratio = w1 / w10;
-        assert!(
-            ratio > 7.0 && ratio < 13.0,
-            "first order in dt: ratio {ratio}"
-        );
-        assert!(e1 < 2e-4 && e10 < 2e-5, "tracking errors {e1}, {e10} rad");
-    }
-
-    #[test]
-    fn impedance_yields_by_f_over_k_along_the_path() {
-        // Pendulum held horizontal (q = 0): the path tangent is +y. A steady 10 N downward push
-        // against K = 5000 N/m must move the footplate by F.t / K = -2 mm along the tangent.
-        // Exact equilibrium: K L sin(d) = |F| cos(d), so the small-deflection value is off by
-        // d^2/2 = 2.2e-5 relative (d = 6.7e-3 rad; 2.2e-5 seen); tolerance 1e-4 relative also
-        // covers the decayed transient after 3 s (joint stiffness K L^2 = 450 N m/rad, damping
-        // B L^2 = 18 N m s/rad, damping ratio 0.66).
-        let m = Pendulum::default();
-        let (k, b) = (5000.0, 200.0);
-        let f = [0.0, -10.0];
-        let mut c = Impedance::new(&m, k, b).unwrap();
-        let hold = Constant::new(0.0, 3.0).unwrap();
-        let log = simulate(&m, &mut c, &hold, &ConstantForce(f), &SimConfig::default()).unwrap();
-        let end = log.last().unwrap();
-        let x_ref = m.terms(0.0, 0.0).unwrap().footplate;
-        let tangent = [0.0, 1.0];
-        let disp =
-            (end.footplate[0] - x_ref[0]) * tangent[0] + (end.footplate[1] - x_ref[1]) * tangent[1];
-        let want = (f[0] * tangent[0] + f[1] * tangent[1]) / k;
-        assert!(
-            (disp - want).abs() < 1e-4 * want.abs(),
-            "{disp} m vs {want} m"
-        );
-
-        // A force normal to the path (along the crank) causes no displacement.
-        let log = simulate(
-            &m,
-            &mut c,
-            &hold,
-            &ConstantForce([25.0, 0.0]),
-            &SimConfig::default(),
-        )
-        .unwrap();
-        let end = log.last().unwrap();
-        assert!((end.footplate[1] - x_ref[1]).abs() < 1e-9);
-    }
-
-    #[test]
-    fn encoder_feedback_quantises_and_differences() {
-        let mut c = EncoderFeedback::new(Pd::new(0.0, 1.0).unwrap(), 4096).unwrap();
-        let res = TAU / 4096.0;
-        assert!((c.quantise(0.6 * res) - res).abs() < 1e-15);
-        // With Kp = 0, Kd = 1 and a zero reference the torque is minus the estimated rate.
-        let r = JointSample::default();
-        assert_eq!(c.torque(0.0, &r, 0.0, 5.0).unwrap(), 0.0);
-        let tau = c.torque(0.001, &r, 10.0 * res, 5.0).unwrap();
-        assert!((tau + 10.0 * res / 0.001).abs() < 1e-9);
-        c.reset();
-        assert_eq!(c.torque(0.002, &r, 0.0, 5.0).unwrap(), 0.0);
-
-        // PD through a 4096-count encoder still tracks the pendulum swing (to a few counts).
-        let m = Pendulum::default();
-        let traj = PolySegment::quintic_rest(-0.5, 0.5, 1.0).unwrap();
-        let mut c = EncoderFeedback::new(Pd::new(10_000.0, 50.0).unwrap(), 4096).unwrap();
-        let log = simulate(&m, &mut c, &traj, &NoForce, &SimConfig::default()).unwrap();
-        assert!(max_error(&log) < 5.0 * res, "{} rad", max_error(&log));
-    }
-
-    #[test]
-    fn computed_torque_tracks_the_e2_plan_through_the_dead_centre() {
-        // The E2 reference on the hand-written four-bar: finite qd, qdd up to the folded dead
-        // centre make CTC track it; a 300 N downward load unknown to the controller gives a
-        // bounded error.
-        let m = FourBarModel::default();
-        let plan = WristArcPlan::to_folded_dead_centre(&m, 0.0, 1.0).unwrap();
-        let mut c = ComputedTorque::new(&m, 150.0, 70.0).unwrap();
-        let log = simulate(&m, &mut c, &plan, &NoForce, &SimConfig::default()).unwrap();
-        // Tracking error from the zero-order-hold lag, ~ tau' dt / (2 d11 Kp) (2e-4 rad seen).
-        assert!(max_error(&log) < 5e-4, "{}", max_error(&log));
-        let loaded = simulate(
-            &m,
-            &mut c,
-            &plan,
-            &ConstantForce([0.0, -300.0]),
-            &SimConfig::default(),
-        )
-        .unwrap();
-        let e = max_error(&loaded);
-        // The load torque J^T F (~100 N m) is a disturbance acceleration of order 200 rad/s^2
-        // for the error dynamics with Kp = 150 1/s^2: the compliant CTC of E6 yields by tenths
-        // of a radian (0.45 rad seen).
-        assert!(e > 0.05 && e < 1.5, "{e}");
-        assert!(loaded.iter().all(|s| s.tau.is_finite()));
     }
 }

@@ -1,59 +1,12 @@
-//! The trait every generated model implements, and the values it returns.
+//! The traits generated models implement, and the values they return.
 
-use crate::{Mechanism, Real};
-use thiserror::Error;
-
-/// Why a kinematic computation has no answer.
-#[derive(Clone, Debug, PartialEq, Error)]
-pub enum LinkageError {
-    /// The loop cannot close at this crank angle: the two circles of a dyad do not meet.
-    #[error("the loop cannot close at q = {q} rad ({deg:.3} deg): the circles of dyad point {point} {reason}", deg = q.to_degrees())]
-    NoClosure {
-        q: f64,
-        point: &'static str,
-        reason: &'static str,
-    },
-    /// A wrist point for inverse kinematics that no crank angle reaches.
-    #[error("no crank angle puts the wrist {point} at ({x}, {y}) m: {reason}")]
-    OutOfReach {
-        x: f64,
-        y: f64,
-        point: &'static str,
-        reason: String,
-    },
-    /// A non-finite input (NaN or infinity).
-    #[error("non-finite input {name} = {value}")]
-    NonFinite { name: &'static str, value: f64 },
-}
-
-/// Positions of every point and the absolute angle of every link at one crank angle.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Pose<S> {
-    /// The crank angle, radians.
-    pub q: S,
-    /// Point positions (metres), indexed like [`Linkage::POINT_NAMES`].
-    pub points: Vec<[S; 2]>,
-    /// Absolute angle of each link's frame x axis in (-pi, pi], indexed like
-    /// [`Linkage::LINK_NAMES`].
-    pub link_angles: Vec<S>,
-    /// World position of every mass element, in the order of [`Mechanism::links`] and then
-    /// [`crate::LinkDef::masses`].
-    pub coms: Vec<[S; 2]>,
-    /// The point names (same as [`Linkage::POINT_NAMES`]).
-    pub names: &'static [&'static str],
-}
-
-impl<S: Copy> Pose<S> {
-    /// Position of the point called `name`.
-    pub fn point(&self, name: &str) -> Option<[S; 2]> {
-        self.names
-            .iter()
-            .position(|n| *n == name)
-            .map(|i| self.points[i])
-    }
-}
+#[cfg(feature = "alloc")]
+use crate::Mechanism;
+use crate::{LinkageError, PoseView, Real, Side};
 
 /// Every dynamics term of the model at one state, computed in a single pass.
+///
+/// One input today: `d11` is the 1 x 1 mass matrix, `c11` its Christoffel term times `qd`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Terms<S> {
     /// Generalised inertia d11(q), kg m^2.
@@ -89,12 +42,16 @@ impl<S: Real> Terms<S> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkSolution<S> {
     /// Side of the crank tip relative to the directed line crank pivot -> wrist.
-    pub branch: crate::Side,
+    pub branch: Side,
     /// Crank angle, radians in (-pi, pi].
     pub q: S,
 }
 
-/// Operation counts of one evaluation of a generated function.
+/// Both crank-angle solutions of the wrist inverse kinematics, or why there are none.
+pub type IkResult<S> = Result<[IkSolution<S>; 2], LinkageError>;
+
+/// Operation counts of one evaluation of a generated function (the code generator counts them
+/// with this same type).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OpCounts {
     pub adds: u32,
@@ -106,8 +63,8 @@ pub struct OpCounts {
     pub transcendentals: u32,
 }
 
-impl std::fmt::Display for OpCounts {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(
             f,
             "{} add, {} mul, {} div, {} neg, {} sqrt, {} transcendental",
@@ -116,10 +73,12 @@ impl std::fmt::Display for OpCounts {
     }
 }
 
-/// A planar one-degree-of-freedom linkage driven by a crank at angle `q`.
+/// A planar one-degree-of-freedom linkage driven by a crank at angle `q`: its kinematics and
+/// dynamics, which every model has.
 ///
 /// Implemented by the code that `linkage!` generates: every method is straight-line code,
-/// specialised for the model, generic over the scalar `S` (f32, f64, dual numbers).
+/// specialised for the model, generic over the scalar `S` (f32, f64, dual numbers), and none
+/// allocates.
 pub trait Linkage {
     /// The model's name as written in the models file.
     const NAME: &'static str;
@@ -129,18 +88,22 @@ pub trait Linkage {
     const LINK_NAMES: &'static [&'static str];
     /// Name of the footplate point.
     const FOOTPLATE: &'static str;
-    /// Name of the wrist point (the dyad point joined to the crank tip) used by
-    /// [`Linkage::wrist_ik`].
-    const WRIST: &'static str;
     /// The generated source of this model's implementation.
     const SOURCE: &'static str;
     /// Operation counts of one [`Linkage::terms`] call.
     const TERMS_OP_COUNTS: OpCounts;
+    /// The wrist inverse kinematics in `f64`, where the model implements [`WristIk`]: how code
+    /// that holds a model behind an object-safe view reaches the capability.
+    const WRIST: Option<WristCapability<Self>> = None;
+
+    /// The pose in fixed-size storage (a [`crate::Pose`] sized for this model).
+    type Pose<S: Real>: PoseView<S>;
 
     /// Structure and mass properties with the current parameter values.
+    #[cfg(feature = "alloc")]
     fn mechanism(&self) -> Mechanism;
     /// Every point, link angle and centre of mass at crank angle `q`.
-    fn pose<S: Real>(&self, q: S) -> Result<Pose<S>, LinkageError>;
+    fn pose<S: Real>(&self, q: S) -> Result<Self::Pose<S>, LinkageError>;
     /// The footplate point.
     fn footplate<S: Real>(&self, q: S) -> Result<[S; 2], LinkageError>;
     /// d11(q).
@@ -161,9 +124,6 @@ pub trait Linkage {
     fn jacobian_dq<S: Real>(&self, q: S) -> Result<[S; 2], LinkageError>;
     /// All dynamics terms in one pass sharing subexpressions.
     fn terms<S: Real>(&self, q: S, qd: S) -> Result<Terms<S>, LinkageError>;
-    /// Both crank angles that put the wrist at `wrist` (it must lie on the arc its other link
-    /// allows).
-    fn wrist_ik<S: Real>(&self, wrist: [S; 2]) -> Result<[IkSolution<S>; 2], LinkageError>;
 
     /// Motor torque `tau = d11 qddot + c11 qdot + g - J^T F` for footplate force `force`.
     fn torque<S: Real>(&self, q: S, qd: S, qdd: S, force: [S; 2]) -> Result<S, LinkageError> {
@@ -171,52 +131,38 @@ pub trait Linkage {
     }
 }
 
-/// An object-safe, `f64` view of any [`Linkage`], for code that picks a model at run time.
-pub trait Model {
-    fn name(&self) -> &'static str;
-    fn point_names(&self) -> &'static [&'static str];
-    fn source(&self) -> &'static str;
-    fn terms_op_counts(&self) -> OpCounts;
-    fn footplate_name(&self) -> &'static str;
-    fn wrist_name(&self) -> &'static str;
-    fn mechanism(&self) -> Mechanism;
-    fn pose(&self, q: f64) -> Result<Pose<f64>, LinkageError>;
-    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError>;
-    fn wrist_ik(&self, wrist: [f64; 2]) -> Result<[IkSolution<f64>; 2], LinkageError>;
-    fn torque(&self, q: f64, qd: f64, qdd: f64, force: [f64; 2]) -> Result<f64, LinkageError> {
-        Ok(self.terms(q, qd)?.torque(qd, qdd, force))
+/// The wrist inverse kinematics: generated for a model whose crank tip carries a dyad (the
+/// wrist) whose other centre is a ground point, absent otherwise.
+pub trait WristIk: Linkage {
+    /// Name of the wrist point.
+    const WRIST_POINT: &'static str;
+
+    /// Both crank angles that put the wrist at `wrist` (it must lie on the arc its other link
+    /// allows).
+    fn wrist_ik<S: Real>(&self, wrist: [S; 2]) -> IkResult<S>;
+}
+
+/// [`WristIk`] of a model `L` as data: the wrist's name and its `f64` inverse kinematics.
+pub struct WristCapability<L: ?Sized> {
+    /// Name of the wrist point.
+    pub point: &'static str,
+    /// `WristIk::wrist_ik::<f64>`.
+    pub ik: fn(&L, [f64; 2]) -> IkResult<f64>,
+}
+
+impl<L: WristIk> WristCapability<L> {
+    /// The capability of a model that implements [`WristIk`].
+    pub const fn of() -> Self {
+        Self {
+            point: L::WRIST_POINT,
+            ik: L::wrist_ik::<f64>,
+        }
     }
 }
 
-impl<L: Linkage> Model for L {
-    fn name(&self) -> &'static str {
-        L::NAME
-    }
-    fn point_names(&self) -> &'static [&'static str] {
-        L::POINT_NAMES
-    }
-    fn source(&self) -> &'static str {
-        L::SOURCE
-    }
-    fn terms_op_counts(&self) -> OpCounts {
-        L::TERMS_OP_COUNTS
-    }
-    fn footplate_name(&self) -> &'static str {
-        L::FOOTPLATE
-    }
-    fn wrist_name(&self) -> &'static str {
-        L::WRIST
-    }
-    fn mechanism(&self) -> Mechanism {
-        Linkage::mechanism(self)
-    }
-    fn pose(&self, q: f64) -> Result<Pose<f64>, LinkageError> {
-        Linkage::pose(self, q)
-    }
-    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
-        Linkage::terms(self, q, qd)
-    }
-    fn wrist_ik(&self, wrist: [f64; 2]) -> Result<[IkSolution<f64>; 2], LinkageError> {
-        Linkage::wrist_ik(self, wrist)
+impl<L: ?Sized> Clone for WristCapability<L> {
+    fn clone(&self) -> Self {
+        *self
     }
 }
+impl<L: ?Sized> Copy for WristCapability<L> {}

@@ -1,9 +1,14 @@
-//! A run-time description of a generated mechanism: its points, how each is constructed, its
-//! rigid links and their mass elements, all in SI units with the model's current parameters.
+//! The description of a mechanism: how each point is constructed ([`PointKind`], shared with
+//! the code generator, which holds its numbers as folded constants or parameters), and, with
+//! `alloc`, the whole mechanism at run time ([`Mechanism`]: points, rigid links and their mass
+//! elements, all in SI units with the model's current parameters).
 //!
-//! The generated code does not need it (it has everything folded in); it exists for the
-//! algorithms that work on the structure itself, such as the Newton-Euler formulation, plots
+//! The generated code does not need [`Mechanism`] (it has everything folded in); it exists for
+//! the algorithms that work on the structure itself, such as the Newton-Euler formulation, plots
 //! and reports.
+
+#[cfg(feature = "alloc")]
+use alloc::vec::Vec;
 
 /// Which side of a directed line a dyad point lies on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -14,27 +19,76 @@ pub enum Side {
     Right,
 }
 
-/// How a point's position follows from the crank angle and the points before it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum PointKind {
+/// How a point's position follows from the crank angle and the points before it; indices
+/// refer to earlier points. `N` is a number: `f64` (SI units) at run time, a folded constant or
+/// a parameter in the code generator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PointKind<N = f64> {
     /// Fixed to the ground at `at` (metres).
-    Ground { at: [f64; 2] },
+    Ground { at: [N; 2] },
     /// The driven crank's tip: `pivot + length (cos q, sin q)`.
-    Crank { pivot: usize, length: f64 },
+    Crank { pivot: usize, length: N },
     /// Intersection of `circle(a, length_a)` and `circle(b, length_b)` on `side` of the directed
     /// line `a -> b`.
     Dyad {
         a: usize,
-        length_a: f64,
+        length_a: N,
         b: usize,
-        length_b: f64,
+        length_b: N,
         side: Side,
     },
-    /// Rigidly attached to link `link` (an index into [`Mechanism::links`]).
-    Rigid { link: usize },
+    /// Rigidly attached to link `link` (an index into the links): at `distance` from point
+    /// `from`, at `angle` (rad) from the direction `line.0 -> line.1`.
+    Rigid {
+        link: usize,
+        from: usize,
+        distance: N,
+        angle: N,
+        line: (usize, usize),
+    },
+}
+
+impl<N> PointKind<N> {
+    /// The same construction with every number mapped through `f`.
+    pub fn map<M>(self, mut f: impl FnMut(N) -> M) -> PointKind<M> {
+        match self {
+            PointKind::Ground { at: [x, y] } => PointKind::Ground { at: [f(x), f(y)] },
+            PointKind::Crank { pivot, length } => PointKind::Crank {
+                pivot,
+                length: f(length),
+            },
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                side,
+            } => PointKind::Dyad {
+                a,
+                length_a: f(length_a),
+                b,
+                length_b: f(length_b),
+                side,
+            },
+            PointKind::Rigid {
+                link,
+                from,
+                distance,
+                angle,
+                line,
+            } => PointKind::Rigid {
+                link,
+                from,
+                distance: f(distance),
+                angle: f(angle),
+                line,
+            },
+        }
+    }
 }
 
 /// A named point of the mechanism.
+#[cfg(feature = "alloc")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointDef {
     pub name: &'static str,
@@ -42,6 +96,7 @@ pub struct PointDef {
 }
 
 /// A lumped mass element of a link, in the link's own frame.
+#[cfg(feature = "alloc")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct MassElement {
     /// Mass in kg.
@@ -56,6 +111,7 @@ pub struct MassElement {
 ///
 /// Its frame has the origin at `points[0]` and the x axis towards `points[1]`; `local[i]` is the
 /// position of `points[i]` in that frame.
+#[cfg(feature = "alloc")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkDef {
     /// The body name from the models file, or `"A-B"` for a link without a body line.
@@ -70,6 +126,7 @@ pub struct LinkDef {
     pub driven: bool,
 }
 
+#[cfg(feature = "alloc")]
 impl LinkDef {
     /// Total mass, kg.
     pub fn mass(&self) -> f64 {
@@ -101,6 +158,7 @@ impl LinkDef {
 }
 
 /// The whole mechanism.
+#[cfg(feature = "alloc")]
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mechanism {
     /// Model name as written in the models file.
@@ -115,6 +173,7 @@ pub struct Mechanism {
     pub gravity: f64,
 }
 
+#[cfg(feature = "alloc")]
 impl Mechanism {
     /// Index of the point called `name`.
     pub fn point_index(&self, name: &str) -> Option<usize> {

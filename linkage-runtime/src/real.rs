@@ -1,10 +1,11 @@
 //! The scalar type the generated code is written against.
 //!
 //! Generated functions are generic over [`Real`], so one model serves an `f64` simulation, an
-//! `f32` motor controller and dual numbers ([`num_dual::Dual64`]) that carry exact derivatives.
+//! `f32` motor controller and, with `std`, dual numbers (`num_dual::Dual64`) that carry exact
+//! derivatives. Float functions come from std with the `std` feature and from `libm` without.
 
-use std::fmt::Debug;
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use core::fmt::Debug;
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A real scalar: the arithmetic, square root and trigonometry that generated code uses.
 ///
@@ -37,23 +38,41 @@ pub trait Real:
 }
 
 macro_rules! impl_real_for_float {
-    ($($t:ty),*) => {$(
+    ($t:ty, $sqrt:path, $sin_cos:path, $atan2:path) => {
         impl Real for $t {
             #[inline(always)]
-            fn lit(x: f64) -> Self { x as $t }
+            fn lit(x: f64) -> Self {
+                x as $t
+            }
             #[inline(always)]
-            fn re(self) -> f64 { self as f64 }
+            fn re(self) -> f64 {
+                self as f64
+            }
             #[inline(always)]
-            fn sqrt(self) -> Self { <$t>::sqrt(self) }
+            fn sqrt(self) -> Self {
+                $sqrt(self)
+            }
             #[inline(always)]
-            fn sin_cos(self) -> (Self, Self) { <$t>::sin_cos(self) }
+            fn sin_cos(self) -> (Self, Self) {
+                $sin_cos(self)
+            }
             #[inline(always)]
-            fn atan2(self, x: Self) -> Self { <$t>::atan2(self, x) }
+            fn atan2(self, x: Self) -> Self {
+                $atan2(self, x)
+            }
         }
-    )*};
+    };
 }
-impl_real_for_float!(f32, f64);
+#[cfg(feature = "std")]
+impl_real_for_float!(f32, f32::sqrt, f32::sin_cos, f32::atan2);
+#[cfg(feature = "std")]
+impl_real_for_float!(f64, f64::sqrt, f64::sin_cos, f64::atan2);
+#[cfg(not(feature = "std"))]
+impl_real_for_float!(f32, libm::sqrtf, libm::sincosf, libm::atan2f);
+#[cfg(not(feature = "std"))]
+impl_real_for_float!(f64, libm::sqrt, libm::sincos, libm::atan2);
 
+#[cfg(feature = "std")]
 impl Real for num_dual::Dual64 {
     fn lit(x: f64) -> Self {
         num_dual::Dual64::from_re(x)
@@ -72,7 +91,7 @@ impl Real for num_dual::Dual64 {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "std"))]
 mod tests {
     use super::*;
     use num_dual::Dual64;

@@ -1,10 +1,12 @@
 //! The models file: every linkage the toolkit ships, declared with `linkage!`.
 //!
-//! Each model is a struct implementing [`linkage_runtime::Linkage`]; [`all`] lists them for
-//! code that picks one by name.
+//! Each model is a struct implementing [`linkage_runtime::Linkage`] (and
+//! [`linkage_runtime::WristIk`] where its crank tip carries a dyad). The crate depends on the
+//! `no_std` core and the macro alone: with `default-features = false` it serves a `#![no_std]`
+//! motor drive; the default `std` feature adds dual numbers and `mechanism()`.
 //!
 //! ```
-//! use linkage_runtime::Linkage;
+//! use linkage_runtime::{Linkage, PoseView, WristIk};
 //! use models::GaitTrainer;
 //!
 //! let m = GaitTrainer;
@@ -20,10 +22,9 @@
 //! # Ok::<(), linkage_runtime::LinkageError>(())
 //! ```
 
-use linkage_macros::linkage;
-use linkage_runtime::Model;
+#![cfg_attr(not(feature = "std"), no_std)]
 
-pub mod cli;
+use linkage_macros::linkage;
 
 linkage! {
     /// The crank-rocker that carries the footplate of the gait trainer (SPEC section 2).
@@ -87,33 +88,24 @@ linkage! {
         body coupler on O1-O2: mass 2.5, com at mid, inertia 0.02;
         body follower on O4-O2: mass 2.8, com (150, 10), inertia 0.025;
     }
-}
 
-/// Every model of the models file with its default parameters.
-pub fn all() -> Vec<Box<dyn Model>> {
-    vec![
-        Box::new(GaitTrainer),
-        Box::new(GaitTrainerParametric::default()),
-        Box::new(CrankRocker),
-        Box::new(DragLink),
-    ]
-}
-
-/// The kebab-case name of a model (`GaitTrainer` -> `gait-trainer`).
-pub fn cli_name(model: &dyn Model) -> String {
-    let mut out = String::new();
-    for (i, ch) in model.name().chars().enumerate() {
-        if ch.is_uppercase() && i > 0 {
-            out.push('-');
-        }
-        out.extend(ch.to_lowercase());
+    /// A crank disc that drives a rocker through a pin on the disc, 120 mm from the axis and
+    /// 40 deg ahead of the crank's reference mark (the crank tip `O1`): the dyad hangs on a
+    /// rigid point of the crank, not on its tip, so the model has no wrist inverse kinematics
+    /// (and no four-bar view); the experiments that need them are skipped. Ground 400, pin
+    /// radius 120, coupler 350, rocker 300 mm: a Grashof crank-rocker. The disc is a flywheel
+    /// (0.15 kg m^2) so that the study's default PD gains are stable at 1 kHz.
+    pub CrankDisc {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground O0 = (0, 0);
+        ground D = (400, 0);
+        crank O1 = about O0, length 100;
+        rigid P = from O0, 120 at 40 from O0 -> O1;
+        dyad C = circle(P, 350) & circle(D, 300), left of P -> D;
+        rigid F = from P, 200 at 20 from P -> C;
+        footplate F;
+        body disc on O0-O1: mass 6.0, com at O0, inertia 0.15;
+        body coupler on P-C: mass 1.5, com at mid, inertia 0.015;
+        body rocker on D-C: mass 1.2, com at mid, inertia 0.009;
     }
-    out
-}
-
-/// The model called `name` (kebab-case as in [`cli_name`] or as written in the models file).
-pub fn by_name(name: &str) -> Option<Box<dyn Model>> {
-    all()
-        .into_iter()
-        .find(|m| cli_name(m.as_ref()) == name || m.name() == name)
 }

@@ -5,19 +5,23 @@
 //! `cargo bench -p linkage-tests --bench dynamics`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use linkage_runtime::{inverse_dynamics, Linkage, Mechanism, Pose};
+use linkage_runtime::{Linkage, Mechanism};
+use linkage_sim::inverse_dynamics;
 use models::GaitTrainer;
 use std::hint::black_box;
+
+/// The generated pose of the gait trainer (fixed-size storage).
+type GaitPose = <GaitTrainer as Linkage>::Pose<f64>;
 
 /// d11, dd11, g, J and dJ/dq from central differences of generated poses (what one would
 /// compute without symbolic derivatives), step 1e-5 rad.
 fn finite_difference_terms(m: &GaitTrainer, mech: &Mechanism, q: f64) -> [f64; 7] {
     let h = 1e-5;
-    let poses: Vec<Pose<f64>> = [-2.0, -1.0, 0.0, 1.0, 2.0]
+    let poses: Vec<GaitPose> = [-2.0, -1.0, 0.0, 1.0, 2.0]
         .iter()
         .map(|k| m.pose(q + k * h).unwrap())
         .collect();
-    let d11_at = |a: &Pose<f64>, b: &Pose<f64>, step: f64| {
+    let d11_at = |a: &GaitPose, b: &GaitPose, step: f64| {
         let mut d11 = 0.0;
         let mut e = 0;
         for (k, link) in mech.links.iter().enumerate() {
@@ -31,7 +35,7 @@ fn finite_difference_terms(m: &GaitTrainer, mech: &Mechanism, q: f64) -> [f64; 7
         }
         d11
     };
-    let height = |p: &Pose<f64>| {
+    let height = |p: &GaitPose| {
         let mut y = 0.0;
         let mut e = 0;
         for link in &mech.links {

@@ -7,8 +7,9 @@
 //! `cargo bench -p linkage-tests --bench study`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use linkage_runtime::{
-    inverse_dynamics, simulate, ComputedTorque, Model, NoForce, Pd, SimConfig, WristArcPlan,
+use linkage_sim::{
+    inverse_dynamics, simulate, ComputedTorque, Model, ModelLaw, NoForce, Pd, SimConfig,
+    WristArcPlan,
 };
 use models::GaitTrainer;
 use std::hint::black_box;
@@ -21,7 +22,7 @@ fn bench(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("1 s of CTC at 1 kHz", |b| {
         b.iter(|| {
-            let mut ctc = ComputedTorque::new(&m, 150.0, 70.0).unwrap();
+            let mut ctc = ModelLaw::new(&m, ComputedTorque::new(150.0, 70.0).unwrap());
             simulate(&m, &mut ctc, &plan, &NoForce, &config).unwrap()
         })
     });

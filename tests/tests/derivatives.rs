@@ -8,8 +8,8 @@
 //! (those are off by O(1) relative) and never for round-off.
 
 use linkage_runtime::num_dual::Dual64;
-use linkage_runtime::{Linkage, Mechanism};
-use models::{CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
+use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
+use models::{CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -43,10 +43,10 @@ fn kinetic_from_poses<L: Linkage>(m: &L, mech: &Mechanism, q: f64, qd: f64) -> f
     let mut t = 0.0;
     let mut e = 0;
     for (k, link) in mech.links.iter().enumerate() {
-        let omega = wrap(b.link_angles[k] - a.link_angles[k]) / (2.0 * dt);
+        let omega = wrap(b.link_angles()[k] - a.link_angles()[k]) / (2.0 * dt);
         for el in &link.masses {
-            let vx = (b.coms[e][0] - a.coms[e][0]) / (2.0 * dt);
-            let vy = (b.coms[e][1] - a.coms[e][1]) / (2.0 * dt);
+            let vx = (b.coms()[e][0] - a.coms()[e][0]) / (2.0 * dt);
+            let vy = (b.coms()[e][1] - a.coms()[e][1]) / (2.0 * dt);
             t += 0.5 * el.mass * (vx * vx + vy * vy) + 0.5 * el.inertia * omega * omega;
             e += 1;
         }
@@ -143,11 +143,11 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
     let dist = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
     let mut worst: f64 = 0.0;
     for (i, p) in mech.points.iter().enumerate() {
-        let here = pose.points[i];
+        let here = pose.points()[i];
         let r = match p.kind {
             linkage_runtime::PointKind::Ground { at } => dist(here, at),
             linkage_runtime::PointKind::Crank { pivot, length } => {
-                (dist(here, pose.points[pivot]) - length).abs()
+                (dist(here, pose.points()[pivot]) - length).abs()
             }
             linkage_runtime::PointKind::Dyad {
                 a,
@@ -155,9 +155,9 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
                 b,
                 length_b,
                 ..
-            } => (dist(here, pose.points[a]) - length_a)
+            } => (dist(here, pose.points()[a]) - length_a)
                 .abs()
-                .max((dist(here, pose.points[b]) - length_b).abs()),
+                .max((dist(here, pose.points()[b]) - length_b).abs()),
             linkage_runtime::PointKind::Rigid { .. } => 0.0,
         };
         worst = worst.max(r);
@@ -166,7 +166,7 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
     for link in &mech.links {
         for i in 0..link.points.len() {
             for j in 0..i {
-                let world = dist(pose.points[link.points[i]], pose.points[link.points[j]]);
+                let world = dist(pose.points()[link.points[i]], pose.points()[link.points[j]]);
                 worst = worst.max((world - dist(link.local[i], link.local[j])).abs());
             }
         }
@@ -175,12 +175,15 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
 }
 
 /// Inverse kinematics of the forward wrist returns q on the crank tip's side.
-fn ik_round_trip<L: Linkage>(m: &L, q: f64) -> Result<(), String> {
+fn ik_round_trip<L: WristIk>(m: &L, q: f64) -> Result<(), String> {
     let mech = m.mechanism();
     let pose = m.pose(q).unwrap();
-    let w = pose.point(L::WRIST).unwrap();
+    let w = pose.point(L::WRIST_POINT).unwrap();
     let crank = &mech.links[mech.crank_link()];
-    let (pivot, tip) = (pose.points[crank.points[0]], pose.points[crank.points[1]]);
+    let (pivot, tip) = (
+        pose.points()[crank.points[0]],
+        pose.points()[crank.points[1]],
+    );
     let cross = (w[0] - pivot[0]) * (tip[1] - pivot[1]) - (w[1] - pivot[1]) * (tip[0] - pivot[0]);
     // cross(wrist - pivot, tip - pivot) > 0: the tip is left of pivot -> wrist.
     let side = if cross > 0.0 {
@@ -233,7 +236,15 @@ macro_rules! model_properties {
                     let r = closure_residual(&m, q);
                     prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
                 }
-
+            }
+        }
+    };
+    ($module:ident, $model:expr, with wrist) => {
+        mod $module {
+            use super::*;
+            model_properties!(kinematics_and_dynamics, $model);
+            proptest! {
+                #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
                 fn inverse_kinematics_returns_q(q in any_q()) {
                     let m = $model;
@@ -245,9 +256,11 @@ macro_rules! model_properties {
     };
 }
 
-model_properties!(gait_trainer, GaitTrainer);
-model_properties!(crank_rocker, CrankRocker);
-model_properties!(drag_link, DragLink);
+model_properties!(gait_trainer, GaitTrainer, with wrist);
+model_properties!(crank_rocker, CrankRocker, with wrist);
+model_properties!(drag_link, DragLink, with wrist);
+// No wrist: its dyad hangs on a rigid point of the crank.
+model_properties!(crank_disc, CrankDisc);
 
 /// Random geometries and mass properties around the gait trainer's: lengths within +-15 %,
 /// masses and inertias within a factor of two, centres of mass anywhere near their link.

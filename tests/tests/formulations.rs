@@ -5,7 +5,8 @@
 //! run-time mechanism description alone (numeric velocity and acceleration analysis, free-body
 //! equations of every link solved with nalgebra). They share no code but the models file.
 
-use linkage_runtime::{inverse_dynamics, Linkage};
+use linkage_runtime::Linkage;
+use linkage_sim::inverse_dynamics;
 use models::{CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
 use proptest::prelude::*;
 use std::f64::consts::PI;

@@ -3,7 +3,7 @@
 //! never with NaN, and stay exact where it can.
 
 use linkage_macros::linkage;
-use linkage_runtime::{Linkage, LinkageError};
+use linkage_runtime::{Linkage, LinkageError, PoseView, WristIk};
 
 linkage! {
     /// Ground 300, crank 200, coupler 250, rocker 180 mm: l + s = 480 > p + q = 450, so no link

@@ -3,7 +3,8 @@
 //! same independent Newton-Euler formulation, and the two agree.
 
 use linkage_macros::linkage;
-use linkage_runtime::{inverse_dynamics, Linkage};
+use linkage_runtime::Linkage;
+use linkage_sim::inverse_dynamics;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 

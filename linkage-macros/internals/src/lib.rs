@@ -1,10 +1,14 @@
 //! The engine behind `linkage!`, as a plain library.
 //!
-//! The pipeline shows in the modules: [`parse`] (tokens -> models-file AST) -> [`model`]
-//! (validated mechanism in SI units, with every error collected and spanned) -> [`derive`](mod@derive)
-//! (kinematics and Lagrangian dynamics as expressions over [`sym`]) -> [`emit`] (straight-line
-//! Rust). [`expand`] runs the whole pipeline; the proc macro is a one-line wrapper around it.
+//! The pipeline shows in the modules and runs one way: [`parse`] (tokens -> models-file AST)
+//! -> [`model`] (validated mechanism in SI units, with every error collected and spanned) ->
+//! [`derive`](mod@derive) (kinematics and Lagrangian dynamics as expressions over [`sym`]) ->
+//! [`check`] (what needs the derived geometry: the mechanism must assemble) -> [`emit`]
+//! (straight-line Rust). [`expand`] runs the whole pipeline; the proc macro is a one-line
+//! wrapper around it. The point kinds, sides and op counts are the run time's own types
+//! (`linkage_runtime`), so both sides read one description.
 
+pub mod check;
 pub mod derive;
 pub mod emit;
 pub mod model;
@@ -24,8 +28,8 @@ pub fn expand(input: TokenStream) -> TokenStream {
     };
     file.models
         .iter()
-        .map(|ast| match model::Model::from_ast(ast) {
-            Ok(model) => emit::model(&model),
+        .map(|ast| match lower(ast) {
+            Ok((model, derivation)) => emit::model(&model, &derivation),
             Err(e) => {
                 let mut out = e.into_compile_error();
                 out.extend(emit::fallback(ast));
@@ -33,4 +37,12 @@ pub fn expand(input: TokenStream) -> TokenStream {
             }
         })
         .collect()
+}
+
+/// parse -> model -> derive -> check: the validated model and its derivation.
+fn lower(ast: &parse::ModelAst) -> syn::Result<(model::Model, derive::Derivation)> {
+    let model = model::Model::from_ast(ast)?;
+    let derivation = derive::Derivation::build(&model);
+    check::assembly(&model, &derivation)?;
+    Ok((model, derivation))
 }

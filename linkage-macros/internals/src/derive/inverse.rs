@@ -6,7 +6,7 @@ use super::{Guard, GuardKind, Inputs};
 /// How far (m) a wrist point may be from its arc and still be accepted (and projected onto
 /// it): typed-in coordinates with 0.1 mm resolution.
 pub const ARC_TOLERANCE: f64 = 1e-4;
-use crate::model::{Model, Side};
+use crate::model::{Model, PointKind, Side, Wrist};
 use crate::sym::{Graph, Id};
 
 /// The wrist inverse kinematics in a graph whose variables are `x`, `y`, then the parameters.
@@ -23,13 +23,12 @@ pub struct WristIk {
 }
 
 impl WristIk {
-    pub fn build(g: &mut Graph, model: &Model) -> WristIk {
+    pub fn build(g: &mut Graph, model: &Model, w: &Wrist) -> WristIk {
         let x = g.var("x");
         let y = g.var("y");
         let inputs = Inputs::declare(g, model);
-        let w = &model.wrist;
         let point = |g: &mut Graph, i: usize| match model.points[i].kind {
-            crate::model::PointKind::Ground { x, y } => [inputs.value(g, x), inputs.value(g, y)],
+            PointKind::Ground { at: [x, y] } => [inputs.value(g, x), inputs.value(g, y)],
             _ => unreachable!("the crank pivot and the wrist's other centre are ground points"),
         };
         let pivot = point(g, w.pivot);

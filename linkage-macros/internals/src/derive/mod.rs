@@ -16,6 +16,45 @@ pub use kinematics::{Circle, Frame, Kinematics};
 use crate::model::{Model, Value};
 use crate::sym::{Graph, Id};
 
+/// The derivations a model needs, each in its own graph.
+pub struct Derivation {
+    /// Kinematics and dynamics over the state `(q, qd)` and the parameters.
+    pub dyn_graph: Graph,
+    pub dynamics: Dynamics,
+    /// The absolute angle of every link (for the pose).
+    pub angles: Vec<Id>,
+    /// The wrist inverse kinematics over `(x, y)` and the parameters, where the model has a
+    /// wrist.
+    pub wrist: Option<(Graph, WristIk)>,
+    /// Kinematics over `q` and the parameters: the mechanism description and the assembly
+    /// check read it.
+    pub mech_graph: Graph,
+    pub mech: Kinematics,
+}
+
+impl Derivation {
+    pub fn build(model: &Model) -> Derivation {
+        let mut dyn_graph = Graph::new();
+        let dynamics = Dynamics::build(&mut dyn_graph, model);
+        let angles = dynamics.kin.link_angles(&mut dyn_graph);
+        let wrist = model.wrist.map(|w| {
+            let mut g = Graph::new();
+            let ik = WristIk::build(&mut g, model, &w);
+            (g, ik)
+        });
+        let mut mech_graph = Graph::new();
+        let mech = Kinematics::build(&mut mech_graph, model, &[]);
+        Derivation {
+            dyn_graph,
+            dynamics,
+            angles,
+            wrist,
+            mech_graph,
+            mech,
+        }
+    }
+}
+
 /// Which condition a run-time guard checks before a division or square root.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GuardKind {

@@ -1,35 +1,36 @@
-//! The wrist inverse kinematics method.
+//! The `WristIk` implementation, for a model that has a wrist.
 
 use super::straight::{Body, Emitted};
-use super::{finite_check, param_loads, param_names, Generated};
-use crate::derive::{Guard, GuardKind};
+use super::{finite_check, param_loads, param_names};
+use crate::derive::{Derivation, Guard, GuardKind};
 use crate::model::Model;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-impl Generated {
-    pub(super) fn wrist_ik(&self, model: &Model) -> TokenStream {
-        let ik = &self.ik;
+impl Derivation {
+    /// The items of the `WristIk` implementation, `None` for a model without a wrist.
+    pub(super) fn wrist_ik(&self, model: &Model) -> Option<TokenStream> {
+        let (ik_graph, ik) = self.wrist.as_ref()?;
+        let w = model.wrist.as_ref()?;
         let mut names = vec![quote!(x), quote!(y)];
         names.extend(param_names(model));
-        let wrist = model.points[model.wrist.point].name.to_string();
-        let other = model.points[model.wrist.other].name.to_string();
+        let wrist = model.points[w.point].name.to_string();
+        let other = model.points[w.other].name.to_string();
         // The guard's value is the wrist's distance from the other centre, its target the
         // arc radius.
         let fail = |gd: &Guard, value: &TokenStream, target: Option<&TokenStream>| {
             let reason = match target {
                 Some(radius) => quote! {
-                    format!(
-                        "it is {:.6} m from {}, off the arc of radius {:.6} m that it must lie on",
-                        ::linkage_runtime::Real::re(#value), #other, ::linkage_runtime::Real::re(#radius),
-                    )
+                    ::linkage_runtime::OutOfReach::OffArc {
+                        other: #other,
+                        distance: ::linkage_runtime::Real::re(#value),
+                        radius: ::linkage_runtime::Real::re(#radius),
+                    }
                 },
                 None if gd.kind == GuardKind::NonNegative => {
-                    quote!(::std::string::String::from(
-                        "the crank and the coupler cannot reach it"
-                    ))
+                    quote!(::linkage_runtime::OutOfReach::Unreachable)
                 }
-                None => quote!(::std::string::String::from("it is on the crank axis")),
+                None => quote!(::linkage_runtime::OutOfReach::OnCrankAxis),
             };
             quote! {
                 return Err(::linkage_runtime::LinkageError::OutOfReach {
@@ -44,7 +45,7 @@ impl Generated {
             used_vars,
             ..
         } = Body {
-            graph: &self.ik_graph,
+            graph: ik_graph,
             roots: &ik.q,
             guards: &ik.guards,
             var_names: &names,
@@ -57,7 +58,9 @@ impl Generated {
         };
         let params = param_loads(model, &used_vars, 2);
         let (cx, cy) = (finite_check(quote!(x), "x"), finite_check(quote!(y), "y"));
-        quote! {
+        Some(quote! {
+            const WRIST_POINT: &'static str = #wrist;
+
             /// Both crank angles that put the wrist at `wrist`, which must lie on its arc: a
             /// point within 0.1 mm of it (a typed-in coordinate) is projected onto it.
             fn wrist_ik<S: ::linkage_runtime::Real>(&self, wrist: [S; 2])
@@ -73,6 +76,6 @@ impl Generated {
                     ::linkage_runtime::IkSolution { branch: ::linkage_runtime::Side::Right, q: #q_right },
                 ])
             }
-        }
+        })
     }
 }

@@ -1,15 +1,17 @@
 //! `mechanism()`: the run-time description, with every derived number (link-frame
 //! coordinates, centres of mass) emitted as `f64` code over the parameters.
 
+use super::param_names;
 use super::straight::{Body, Emitted};
-use super::{param_names, Generated};
+use crate::derive::Derivation;
 use crate::derive::Guard;
-use crate::model::{Model, PointKind, Side, Value};
+use crate::model::{Model, Side, Value};
 use crate::sym::{Graph, Id, VarId};
+use linkage_runtime::PointKind;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-impl Generated {
+impl Derivation {
     pub(super) fn mechanism(&self, model: &Model) -> TokenStream {
         let k = &self.mech;
         let mut g = self.mech_graph.clone();
@@ -20,36 +22,10 @@ impl Generated {
             roots.len() - 1
         };
         // Record which root holds which number, then emit them all in one body.
-        enum Kind {
-            Ground(usize, usize),
-            Crank(usize, usize),
-            Dyad(usize, usize, usize, usize, Side),
-            Rigid(usize),
-        }
-        let kinds: Vec<Kind> = model
+        let kinds: Vec<PointKind<usize>> = model
             .points
             .iter()
-            .map(|p| match p.kind {
-                PointKind::Ground { x, y } => {
-                    let (x, y) = (value(&mut g, x), value(&mut g, y));
-                    Kind::Ground(slot(x), slot(y))
-                }
-                PointKind::Crank { pivot, length } => {
-                    let l = value(&mut g, length);
-                    Kind::Crank(pivot, slot(l))
-                }
-                PointKind::Dyad {
-                    a,
-                    length_a,
-                    b,
-                    length_b,
-                    side,
-                } => {
-                    let (la, lb) = (value(&mut g, length_a), value(&mut g, length_b));
-                    Kind::Dyad(a, slot(la), b, slot(lb), side)
-                }
-                PointKind::Rigid { link, .. } => Kind::Rigid(link),
-            })
+            .map(|p| p.kind.map(|v| slot(value(&mut g, v))))
             .collect();
         let gravity = {
             let v = value(&mut g, model.gravity);
@@ -99,27 +75,7 @@ impl Generated {
         let r = |i: usize| roots[i].clone();
         let points = model.points.iter().zip(&kinds).map(|(p, kind)| {
             let name = p.name.to_string();
-            let kind = match *kind {
-                Kind::Ground(x, y) => {
-                    let (x, y) = (r(x), r(y));
-                    quote!(::linkage_runtime::PointKind::Ground { at: [#x, #y] })
-                }
-                Kind::Crank(pivot, l) => {
-                    let l = r(l);
-                    quote!(::linkage_runtime::PointKind::Crank { pivot: #pivot, length: #l })
-                }
-                Kind::Dyad(a, la, b, lb, side) => {
-                    let (la, lb) = (r(la), r(lb));
-                    let side = match side {
-                        Side::Left => quote!(::linkage_runtime::Side::Left),
-                        Side::Right => quote!(::linkage_runtime::Side::Right),
-                    };
-                    quote!(::linkage_runtime::PointKind::Dyad {
-                        a: #a, length_a: #la, b: #b, length_b: #lb, side: #side,
-                    })
-                }
-                Kind::Rigid(link) => quote!(::linkage_runtime::PointKind::Rigid { link: #link }),
-            };
+            let kind = point_kind(kind.map(r));
             quote!(::linkage_runtime::PointDef { name: #name, kind: #kind })
         });
         let link_defs = model.links.iter().zip(&links).map(|(link, s)| {
@@ -136,9 +92,9 @@ impl Generated {
             let driven = link.driven;
             quote!(::linkage_runtime::LinkDef {
                 name: #name,
-                points: ::std::vec::Vec::from([#(#pts),*]),
-                local: ::std::vec::Vec::from([#(#local),*]),
-                masses: ::std::vec::Vec::from([#(#masses),*]),
+                points: ::linkage_runtime::__private::Vec::from([#(#pts),*]),
+                local: ::linkage_runtime::__private::Vec::from([#(#local),*]),
+                masses: ::linkage_runtime::__private::Vec::from([#(#masses),*]),
                 driven: #driven,
             })
         });
@@ -161,12 +117,48 @@ impl Generated {
                 #statements
                 ::linkage_runtime::Mechanism {
                     name: #name,
-                    points: ::std::vec::Vec::from([#(#points),*]),
-                    links: ::std::vec::Vec::from([#(#link_defs),*]),
+                    points: ::linkage_runtime::__private::Vec::from([#(#points),*]),
+                    links: ::linkage_runtime::__private::Vec::from([#(#link_defs),*]),
                     footplate: #footplate,
                     gravity: #gravity,
                 }
             }
         }
+    }
+}
+
+/// `::linkage_runtime::PointKind::..` with the numbers given as expressions.
+fn point_kind(kind: PointKind<TokenStream>) -> TokenStream {
+    match kind {
+        PointKind::Ground { at: [x, y] } => {
+            quote!(::linkage_runtime::PointKind::Ground { at: [#x, #y] })
+        }
+        PointKind::Crank { pivot, length } => {
+            quote!(::linkage_runtime::PointKind::Crank { pivot: #pivot, length: #length })
+        }
+        PointKind::Dyad {
+            a,
+            length_a,
+            b,
+            length_b,
+            side,
+        } => {
+            let side = match side {
+                Side::Left => quote!(::linkage_runtime::Side::Left),
+                Side::Right => quote!(::linkage_runtime::Side::Right),
+            };
+            quote!(::linkage_runtime::PointKind::Dyad {
+                a: #a, length_a: #length_a, b: #b, length_b: #length_b, side: #side,
+            })
+        }
+        PointKind::Rigid {
+            link,
+            from,
+            distance,
+            angle,
+            line: (l0, l1),
+        } => quote!(::linkage_runtime::PointKind::Rigid {
+            link: #link, from: #from, distance: #distance, angle: #angle, line: (#l0, #l1),
+        }),
     }
 }

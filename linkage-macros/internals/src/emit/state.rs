@@ -2,14 +2,15 @@
 //! dynamics graph.
 
 use super::straight::{Body, Emitted};
-use super::{describe, finite_check, param_loads, param_names, Generated, Method};
+use super::{finite_check, param_loads, param_names, Method};
+use crate::derive::Derivation;
 use crate::derive::Guard;
 use crate::model::Model;
 use crate::sym::Id;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
-impl Generated {
+impl Derivation {
     pub(super) fn dyn_body(&self, model: &Model, roots: &[Id]) -> Emitted {
         let mut names = vec![quote!(q), quote!(qd)];
         names.extend(param_names(model));
@@ -53,7 +54,7 @@ impl Generated {
             counts,
         } = self.dyn_body(model, roots);
         let name = format_ident!("{name}");
-        let doc = format!("{doc}\n\nOne call: {}.", describe(counts));
+        let doc = format!("{doc}\n\nOne call: {counts}.");
         let params = param_loads(model, &used_vars, 2);
         let qd_arg = with_qd.then(|| quote!(, qd: S));
         let qd_check = with_qd.then(|| finite_check(quote!(qd), "qd"));
@@ -86,7 +87,7 @@ impl Generated {
             doc: "Every point, link angle and centre of mass.",
             with_qd: false,
             roots: &roots,
-            ret: quote!(::linkage_runtime::Pose<S>),
+            ret: quote!(Self::Pose<S>),
         };
         self.dyn_method(model, method, |r: &[TokenStream]| {
             let points = r[..n_points].chunks(2).map(|c| {
@@ -101,9 +102,9 @@ impl Generated {
             quote! {
                 ::linkage_runtime::Pose {
                     q,
-                    points: ::std::vec::Vec::from([#(#points),*]),
-                    link_angles: ::std::vec::Vec::from([#(#angles),*]),
-                    coms: ::std::vec::Vec::from([#(#coms),*]),
+                    points: [#(#points),*],
+                    link_angles: [#(#angles),*],
+                    coms: [#(#coms),*],
                     names: Self::POINT_NAMES,
                 }
             }

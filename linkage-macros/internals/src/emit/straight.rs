@@ -3,37 +3,25 @@
 
 use crate::derive::{Guard, GuardKind};
 use crate::sym::{Graph, Id, Node, VarId};
+use linkage_runtime::OpCounts;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashSet;
 
-/// Operation counts of emitted code (mirrors `linkage_runtime::OpCounts`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct OpCounts {
-    pub adds: u32,
-    pub muls: u32,
-    pub divs: u32,
-    pub negs: u32,
-    pub sqrts: u32,
-    pub transcendentals: u32,
-}
-
-impl OpCounts {
-    /// `linkage_runtime::OpCounts { .. }` with these values.
-    pub fn to_tokens(self) -> TokenStream {
-        let OpCounts {
-            adds,
-            muls,
-            divs,
-            negs,
-            sqrts,
-            transcendentals,
-        } = self;
-        quote! {
-            ::linkage_runtime::OpCounts {
-                adds: #adds, muls: #muls, divs: #divs, negs: #negs,
-                sqrts: #sqrts, transcendentals: #transcendentals,
-            }
+/// `linkage_runtime::OpCounts { .. }` with the values of `counts`.
+pub fn counts_tokens(counts: OpCounts) -> TokenStream {
+    let OpCounts {
+        adds,
+        muls,
+        divs,
+        negs,
+        sqrts,
+        transcendentals,
+    } = counts;
+    quote! {
+        ::linkage_runtime::OpCounts {
+            adds: #adds, muls: #muls, divs: #divs, negs: #negs,
+            sqrts: #sqrts, transcendentals: #transcendentals,
         }
     }
 }

@@ -5,7 +5,6 @@
 //! token) and reports them together.
 
 mod bodies;
-mod check;
 mod points;
 mod values;
 
@@ -31,41 +30,12 @@ pub struct Param {
     pub default: f64,
 }
 
-/// Side of the directed line from the dyad's first circle centre to its second.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Side {
-    Left,
-    Right,
-}
+/// Which side of a directed line a dyad point lies on (the run time's own type).
+pub use linkage_runtime::Side;
 
-/// How a point is constructed; indices refer to [`Model::points`].
-#[derive(Clone, Debug)]
-pub enum PointKind {
-    Ground {
-        x: Value,
-        y: Value,
-    },
-    Crank {
-        pivot: usize,
-        length: Value,
-    },
-    Dyad {
-        a: usize,
-        length_a: Value,
-        b: usize,
-        length_b: Value,
-        side: Side,
-    },
-    /// At `distance` from `from`, at `angle` from the direction `line.0 -> line.1`, all on
-    /// link `link`.
-    Rigid {
-        link: usize,
-        from: usize,
-        distance: Value,
-        angle: Value,
-        line: (usize, usize),
-    },
-}
+/// How a point is constructed (the run time's description, with model values); indices refer
+/// to [`Model::points`].
+pub type PointKind = linkage_runtime::PointKind<Value>;
 
 /// A named point.
 #[derive(Clone, Debug)]
@@ -114,8 +84,9 @@ pub struct Model {
     pub points: Vec<Point>,
     pub links: Vec<Link>,
     pub footplate: usize,
-    /// The dyad point joined to the crank tip, with the crank tip's circle first.
-    pub wrist: Wrist,
+    /// The dyad point joined to the crank tip and a ground point, if there is one: the model
+    /// then has a wrist inverse kinematics.
+    pub wrist: Option<Wrist>,
     /// The length unit the file is written in and its size in metres, for messages.
     pub length_unit: (&'static str, f64),
 }
@@ -198,22 +169,9 @@ impl Model {
                 format!("model `{}` has no crank", ast.name),
             );
         }
-        // The wrist is looked for only in an otherwise sound model: a broken dyad or a missing
-        // crank would make its absence a follow-on error.
-        let wrist = if resolved && has_crank && errors.is_empty() {
-            let w = chain.wrist();
-            if w.is_none() {
-                errors.push(
-                    ast.name.span(),
-                    format!("model `{}` has no wrist: a dyad with one circle about the crank tip and one about a ground point", ast.name),
-                );
-            }
-            w
-        } else {
-            None
-        };
         errors.finish()?;
-        let model = Model {
+        let wrist = chain.wrist();
+        Ok(Model {
             attrs: ast.attrs.clone(),
             vis: ast.vis.clone(),
             name: ast.name.clone(),
@@ -222,11 +180,9 @@ impl Model {
             points: chain.points,
             links: chain.links,
             footplate: footplate.expect("checked above"),
-            wrist: wrist.expect("checked above"),
+            wrist,
             length_unit: (values.units.length_name, values.units.length),
-        };
-        check::assembly(&model)?;
-        Ok(model)
+        })
     }
 
     /// A length in the file's unit, with the parameter name if it is one (`438 mm`,

@@ -180,8 +180,9 @@ impl Chain {
             let (name, item) = defs.defs[d];
             let kind = match item {
                 Item::Ground { x, y, .. } => PointKind::Ground {
-                    x: values.value(x, Quantity::Length, "a coordinate", Range::Any, errors),
-                    y: values.value(y, Quantity::Length, "a coordinate", Range::Any, errors),
+                    at: [x, y].map(|c| {
+                        values.value(c, Quantity::Length, "a coordinate", Range::Any, errors)
+                    }),
                 },
                 Item::Crank { pivot, length, .. } => {
                     chain.crank(name, pivot, index(pivot), errors);

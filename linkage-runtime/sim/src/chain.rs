@@ -1,0 +1,489 @@
+//! Numeric kinematics of a [`Mechanism`] straight from its run-time description.
+//!
+//! This is deliberately independent of the generated code: it walks the points in construction
+//! order and computes, for one crank state `(q, qdot, qddot)`, the position, velocity and
+//! acceleration of every point and the angle, angular velocity and angular acceleration of every
+//! link. The Newton-Euler formulation ([`crate::newton_euler`]) is built on it, and together they
+//! give a second, structurally different route to the motor torque that can be tested against
+//! the generated Lagrangian terms.
+//!
+//! Conventions (as in [`Mechanism`]): world frame, SI units, angles counter-clockwise from
+//! +x; a link's frame has its origin at `points[0]` and its x axis towards `points[1]`.
+
+use crate::{LinkageError, Mechanism, PointKind, Side};
+
+/// Position, velocity and acceleration of one point, world frame (m, m/s, m/s^2).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointState {
+    pub pos: [f64; 2],
+    pub vel: [f64; 2],
+    pub acc: [f64; 2],
+}
+
+/// Absolute angle (rad, in (-pi, pi]), angular velocity (rad/s) and angular acceleration
+/// (rad/s^2) of one link's frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LinkState {
+    pub angle: f64,
+    pub omega: f64,
+    pub alpha: f64,
+}
+
+/// The kinematic state of the whole mechanism at one crank state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainState {
+    /// Crank angle, rad.
+    pub q: f64,
+    /// Crank angular velocity, rad/s.
+    pub qd: f64,
+    /// Crank angular acceleration, rad/s^2.
+    pub qdd: f64,
+    /// One entry per [`Mechanism::points`], same order.
+    pub points: Vec<PointState>,
+    /// One entry per [`Mechanism::links`], same order.
+    pub links: Vec<LinkState>,
+}
+
+impl ChainState {
+    /// World position, velocity and acceleration of the point with link-frame coordinates
+    /// `local` on link `link`: `p = p0 + R r`, `v = v0 + w x r`, `a = a0 + alpha x r - w^2 r`.
+    ///
+    /// # Panics
+    /// If `link` is out of range or the link carries no point.
+    pub fn link_point(&self, mech: &Mechanism, link: usize, local: [f64; 2]) -> PointState {
+        let origin = self.points[mech.links[link].points[0]];
+        rigid_point(origin, self.links[link], local)
+    }
+
+    /// Motion of the combined centre of mass of link `link` ([`crate::LinkDef::com`]).
+    pub fn com(&self, mech: &Mechanism, link: usize) -> PointState {
+        self.link_point(mech, link, mech.links[link].com())
+    }
+
+    /// Kinetic energy `sum_i (m_i |v_ci|^2 + I_i w_i^2) / 2`, J.
+    pub fn kinetic_energy(&self, mech: &Mechanism) -> f64 {
+        (0..mech.links.len())
+            .map(|l| {
+                let def = &mech.links[l];
+                let v = self.com(mech, l).vel;
+                let w = self.links[l].omega;
+                0.5 * (def.mass() * dot(v, v) + def.inertia() * w * w)
+            })
+            .sum()
+    }
+
+    /// Potential energy `sum_i m_i g y_ci`, J (zero height at y = 0).
+    pub fn potential_energy(&self, mech: &Mechanism) -> f64 {
+        (0..mech.links.len())
+            .map(|l| mech.links[l].mass() * mech.gravity * self.com(mech, l).pos[1])
+            .sum()
+    }
+}
+
+/// Solves the kinematics of `mech` at crank angle `q` (rad), crank speed `qd` (rad/s) and crank
+/// acceleration `qdd` (rad/s^2).
+///
+/// - ground points are fixed;
+/// - a crank tip is `pivot + L (cos q, sin q)`;
+/// - a dyad point is the intersection of its two circles on the declared side of the directed
+///   line `a -> b`; its velocity solves `(p-a).(vp-va) = 0, (p-b).(vp-vb) = 0` and its
+///   acceleration `(p-a).(ap-aa) + |vp-va|^2 = 0` (same for `b`);
+/// - a rigid point follows its link's frame.
+///
+/// Link angles are `atan2` of `points[1] - points[0]`; with `r` that vector and `v`, `a` its
+/// derivatives, `w = cross(r, v)/|r|^2` and `alpha = cross(r, a)/|r|^2 - 2 (r.v) w / |r|^2`
+/// (the exact time derivative of `w`; the last term vanishes for a rigid link, where
+/// `a = alpha x r - w^2 r`).
+///
+/// # Errors
+/// [`LinkageError::NonFinite`] for a non-finite input; [`LinkageError::NoClosure`] when a dyad's
+/// circles do not meet, or only touch (a toggle position of that dyad, where its velocity is
+/// undefined).
+///
+/// # Panics
+/// On a malformed mechanism (a point or link referring to a later point, a rigid point missing
+/// from its link's point list, a link with fewer than two points); generated mechanisms never
+/// are.
+pub fn solve(mech: &Mechanism, q: f64, qd: f64, qdd: f64) -> Result<ChainState, LinkageError> {
+    for (name, value) in [("q", q), ("qd", qd), ("qdd", qdd)] {
+        if !value.is_finite() {
+            return Err(LinkageError::NonFinite { name, value });
+        }
+    }
+    let n = mech.points.len();
+    let mut pts: Vec<Option<PointState>> = vec![None; n];
+    let mut links: Vec<Option<LinkState>> = vec![None; mech.links.len()];
+    let get = |pts: &[Option<PointState>], i: usize, me: usize| -> PointState {
+        pts.get(i).copied().flatten().unwrap_or_else(|| {
+            panic!(
+                "malformed mechanism {}: point {} refers to point {i}, which is not built before it",
+                mech.name, mech.points[me].name
+            )
+        })
+    };
+
+    for (i, def) in mech.points.iter().enumerate() {
+        let st = match def.kind {
+            PointKind::Ground { at } => PointState {
+                pos: at,
+                ..PointState::default()
+            },
+            PointKind::Crank { pivot, length } => {
+                let o = get(&pts, pivot, i);
+                let (s, c) = q.sin_cos();
+                let r = [length * c, length * s];
+                rigid_offset(o, qd, qdd, r)
+            }
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                side,
+            } => {
+                let pa = get(&pts, a, i);
+                let pb = get(&pts, b, i);
+                dyad(pa, length_a, pb, length_b, side).map_err(|reason| {
+                    LinkageError::NoClosure {
+                        q,
+                        point: def.name,
+                        reason,
+                    }
+                })?
+            }
+            PointKind::Rigid { link, .. } => {
+                let ls = match links[link] {
+                    Some(ls) => ls,
+                    None => {
+                        let ls = link_state(mech, link, &pts);
+                        links[link] = Some(ls);
+                        ls
+                    }
+                };
+                let ldef = &mech.links[link];
+                let k = ldef.points.iter().position(|&p| p == i).unwrap_or_else(|| {
+                    panic!(
+                        "malformed mechanism {}: rigid point {} is not listed on link {}",
+                        mech.name, def.name, ldef.name
+                    )
+                });
+                let origin = get(&pts, ldef.points[0], i);
+                rigid_point(origin, ls, ldef.local[k])
+            }
+        };
+        pts[i] = Some(st);
+    }
+
+    for (l, slot) in links.iter_mut().enumerate() {
+        if slot.is_none() {
+            *slot = Some(link_state(mech, l, &pts));
+        }
+    }
+    Ok(ChainState {
+        q,
+        qd,
+        qdd,
+        points: pts
+            .into_iter()
+            .map(|p| p.expect("every point built"))
+            .collect(),
+        links: links
+            .into_iter()
+            .map(|l| l.expect("every link built"))
+            .collect(),
+    })
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// A point at world offset `r` from `origin` on a body turning at `w`, `alpha`.
+fn rigid_offset(origin: PointState, w: f64, alpha: f64, r: [f64; 2]) -> PointState {
+    let w2 = w * w;
+    PointState {
+        pos: [origin.pos[0] + r[0], origin.pos[1] + r[1]],
+        vel: [origin.vel[0] - w * r[1], origin.vel[1] + w * r[0]],
+        acc: [
+            origin.acc[0] - alpha * r[1] - w2 * r[0],
+            origin.acc[1] + alpha * r[0] - w2 * r[1],
+        ],
+    }
+}
+
+/// A point with link-frame coordinates `local` on a link whose frame origin moves as `origin`.
+fn rigid_point(origin: PointState, link: LinkState, local: [f64; 2]) -> PointState {
+    let (s, c) = link.angle.sin_cos();
+    let r = [c * local[0] - s * local[1], s * local[0] + c * local[1]];
+    rigid_offset(origin, link.omega, link.alpha, r)
+}
+
+/// Angle, angular velocity and acceleration of link `l` from its first two points.
+fn link_state(mech: &Mechanism, l: usize, pts: &[Option<PointState>]) -> LinkState {
+    let def = &mech.links[l];
+    assert!(
+        def.points.len() >= 2,
+        "malformed mechanism {}: link {} carries fewer than two points",
+        mech.name,
+        def.name
+    );
+    let p = |k: usize| {
+        pts[def.points[k]].unwrap_or_else(|| {
+            panic!(
+                "malformed mechanism {}: the frame points of link {} are not built before a \
+                 point rigid on it",
+                mech.name, def.name
+            )
+        })
+    };
+    let (p0, p1) = (p(0), p(1));
+    let r = sub(p1.pos, p0.pos);
+    let v = sub(p1.vel, p0.vel);
+    let a = sub(p1.acc, p0.acc);
+    let r2 = dot(r, r);
+    let omega = cross(r, v) / r2;
+    let alpha = cross(r, a) / r2 - 2.0 * dot(r, v) * omega / r2;
+    LinkState {
+        angle: r[1].atan2(r[0]),
+        omega,
+        alpha,
+    }
+}
+
+/// Relative size below which the dyad's velocity system counts as singular (the circles touch).
+const TOGGLE_TOL: f64 = 1e-12;
+
+/// The dyad point from its two centres, or the reason it does not exist.
+fn dyad(
+    pa: PointState,
+    la: f64,
+    pb: PointState,
+    lb: f64,
+    side: Side,
+) -> Result<PointState, &'static str> {
+    let ab = sub(pb.pos, pa.pos);
+    let d2 = dot(ab, ab);
+    let d = d2.sqrt();
+    if d == 0.0 || !d.is_finite() {
+        return Err("have coincident centres");
+    }
+    if d > la + lb {
+        return Err("do not meet: the centres are too far apart");
+    }
+    if d < (la - lb).abs() {
+        return Err("do not meet: one circle lies inside the other");
+    }
+    // Distance from a along a->b to the chord, and half the chord.
+    let x = (la * la - lb * lb + d2) / (2.0 * d);
+    let h2 = la * la - x * x;
+    if h2 < 0.0 {
+        return Err("do not meet (they are tangent within rounding)");
+    }
+    let h = match side {
+        Side::Left => h2.sqrt(),
+        Side::Right => -h2.sqrt(),
+    };
+    let u = [ab[0] / d, ab[1] / d];
+    // n = u turned by +90 deg: cross(u, n) = 1, so `h > 0` is the left side.
+    let pos = [
+        pa.pos[0] + x * u[0] - h * u[1],
+        pa.pos[1] + x * u[1] + h * u[0],
+    ];
+
+    let ra = sub(pos, pa.pos);
+    let rb = sub(pos, pb.pos);
+    let det = cross(ra, rb);
+    if det.abs() <= TOGGLE_TOL * la * lb {
+        return Err("only touch (a toggle position of the dyad: its velocity is undefined)");
+    }
+    // [ra^T; rb^T] v = [ra.va; rb.vb]  (Cramer's rule)
+    let solve2 = |ca: f64, cb: f64| {
+        [
+            (ca * rb[1] - cb * ra[1]) / det,
+            (ra[0] * cb - rb[0] * ca) / det,
+        ]
+    };
+    let vel = solve2(dot(ra, pa.vel), dot(rb, pb.vel));
+    let dva = sub(vel, pa.vel);
+    let dvb = sub(vel, pb.vel);
+    let acc = solve2(
+        dot(ra, pa.acc) - dot(dva, dva),
+        dot(rb, pb.acc) - dot(dvb, dvb),
+    );
+    Ok(PointState { pos, vel, acc })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_models::{
+        gait_trainer, gait_trainer_with, toggle_four_bar, FourBarModel, ARM_ANGLE_DEG,
+    };
+    use crate::wrap_angle;
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
+
+    /// Finite-difference step. Central differences have truncation error ~ h^2 |f'''| / 6 ~ 1e-10
+    /// (relative, for derivatives of order one on a Grashof linkage away from any toggle) and
+    /// rounding error ~ eps |f| / h ~ 1e-11; so 1e-6 relative leaves four orders of margin
+    /// while any wrong formula (a missing term is O(1) relative) fails.
+    const H: f64 = 1e-5;
+    const REL: f64 = 1e-6;
+
+    /// `|got - want| <= REL (|want| + scale)`: relative, with `scale` the typical magnitude of
+    /// the quantity so that components that happen to be near zero are not held to 1e-6 of
+    /// nothing.
+    fn close(got: f64, want: f64, scale: f64) -> bool {
+        (got - want).abs() <= REL * (want.abs() + scale)
+    }
+
+    #[test]
+    fn spec_pose_at_q0_branch_and_dh_angles() {
+        let m = gait_trainer();
+        let s = solve(&m, 0.0, 0.0, 0.0).unwrap();
+        let (o1, o2, o4) = (s.points[1].pos, s.points[3].pos, s.points[2].pos);
+        // Below and right of the crank tip, and on the right of O1 -> O4.
+        assert!(o2[1] < o1[1] && o2[0] > o1[0], "{o2:?}");
+        assert!(cross(sub(o4, o1), sub(o2, o1)) < 0.0);
+        // DH offsets of SPEC section 2. theta4's offset 113.3539 deg agrees to 1e-5 deg; the
+        // coupler angle at q = 0 is -15.926770 deg (checked by hand), so theta2's offset
+        // 15.9233 leaves theta2(0) = -0.0035 deg instead of 0: the SPEC constant is rounded from
+        // slightly different source data. Hence the looser bound on theta2.
+        let coupler = s.links[1].angle;
+        assert!(
+            (coupler.to_degrees() + 15.926_770).abs() < 1e-5,
+            "{coupler}"
+        );
+        let theta2 = (coupler - 0.0).to_degrees() + 15.9233;
+        let d24 = sub(o4, o2);
+        let theta4 = wrap_angle(d24[1].atan2(d24[0]) - coupler).to_degrees() - 113.3539;
+        assert!(theta2.abs() < 5e-3, "theta2 = {theta2}");
+        assert!(theta4.abs() < 1e-4, "theta4 = {theta4}");
+        // Crank link angle is q.
+        assert!(s.links[0].angle.abs() < 1e-15);
+    }
+
+    #[test]
+    fn errors() {
+        let m = gait_trainer();
+        assert!(matches!(
+            solve(&m, f64::NAN, 0.0, 0.0),
+            Err(LinkageError::NonFinite { name: "q", .. })
+        ));
+        assert!(matches!(
+            solve(&m, 0.0, 0.0, f64::INFINITY),
+            Err(LinkageError::NonFinite { name: "qdd", .. })
+        ));
+        // O2 cannot reach: |O1 O4| >= 0.6393 - 0.185 = 0.4543, so |O1 O4| - L2 > 0.016.
+        let short = gait_trainer_with(&FourBarModel {
+            l4: 0.005,
+            ..FourBarModel::default()
+        });
+        let e = solve(&short, 0.3, 0.0, 0.0).unwrap_err();
+        assert!(
+            matches!(e, LinkageError::NoClosure { point: "O2", .. }),
+            "{e}"
+        );
+        // A dyad exactly at its toggle: circles of radius 1 centred 2 apart.
+        let toggle = toggle_four_bar();
+        let e = solve(&toggle, 0.0, 1.0, 0.0).unwrap_err();
+        assert!(matches!(e, LinkageError::NoClosure { .. }), "{e}");
+    }
+
+    /// Along q(t) = q + qd t + qdd t^2 / 2, the state at time t.
+    fn at(m: &Mechanism, q: f64, qd: f64, qdd: f64, t: f64) -> ChainState {
+        solve(m, q + qd * t + 0.5 * qdd * t * t, qd + qdd * t, qdd).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn loop_closes(q in -PI..PI) {
+            let m = gait_trainer();
+            let s = solve(&m, q, 0.0, 0.0).unwrap();
+            let p = |i: usize| s.points[i].pos;
+            let len = |a: [f64; 2], b: [f64; 2]| dot(sub(a, b), sub(a, b)).sqrt();
+            prop_assert!((len(p(3), p(1)) - 0.438).abs() < 1e-12);
+            prop_assert!((len(p(3), p(2)) - 0.454).abs() < 1e-12);
+            prop_assert!((len(p(1), p(0)) - 0.185).abs() < 1e-12);
+            prop_assert!((len(p(4), p(3)) - 0.176).abs() < 1e-12);
+            // Branch and arm angle.
+            prop_assert!(cross(sub(p(2), p(1)), sub(p(3), p(1))) < 0.0);
+            let arm = sub(p(4), p(3));
+            let rel = wrap_angle(arm[1].atan2(arm[0]) - s.links[1].angle);
+            prop_assert!((rel - ARM_ANGLE_DEG.to_radians()).abs() < 1e-12);
+        }
+
+        /// Velocities against central differences of positions over q, times qd; angular
+        /// velocities against differences of link angles.
+        #[test]
+        fn velocities_match_position_differences(q in -PI..PI, qd in -10.0..10.0f64) {
+            let m = gait_trainer();
+            let s = solve(&m, q, qd, 0.0).unwrap();
+            let sp = solve(&m, q + H, 0.0, 0.0).unwrap();
+            let sm = solve(&m, q - H, 0.0, 0.0).unwrap();
+            let scale = 0.2 * qd.abs() + 1e-3; // ~ crank tip speed
+            for i in 0..m.points.len() {
+                for k in 0..2 {
+                    let fd = (sp.points[i].pos[k] - sm.points[i].pos[k]) / (2.0 * H) * qd;
+                    prop_assert!(close(s.points[i].vel[k], fd, scale),
+                        "point {i} v[{k}] = {} vs {fd}", s.points[i].vel[k]);
+                }
+            }
+            for l in 0..m.links.len() {
+                let fd = wrap_angle(sp.links[l].angle - sm.links[l].angle) / (2.0 * H) * qd;
+                prop_assert!(close(s.links[l].omega, fd, qd.abs() + 1e-3),
+                    "link {l} w = {} vs {fd}", s.links[l].omega);
+            }
+            prop_assert!((s.links[0].omega - qd).abs() < 1e-14 * (1.0 + qd.abs()));
+        }
+
+        /// Accelerations against central differences in time of the (already checked)
+        /// velocities along q(t) = q + qd t + qdd t^2/2: this tests the qd^2 terms and the qdd
+        /// terms together. (Second differences of positions would lose ~eps/h^2 ~ 1e-6.)
+        #[test]
+        fn accelerations_match_velocity_differences(
+            q in -PI..PI, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+        ) {
+            let m = gait_trainer();
+            let s = at(&m, q, qd, qdd, 0.0);
+            let sp = at(&m, q, qd, qdd, H);
+            let sm = at(&m, q, qd, qdd, -H);
+            let scale = 0.2 * (qd * qd + qdd.abs()) + 1e-3;
+            for i in 0..m.points.len() {
+                for k in 0..2 {
+                    let fd = (sp.points[i].vel[k] - sm.points[i].vel[k]) / (2.0 * H);
+                    prop_assert!(close(s.points[i].acc[k], fd, scale),
+                        "point {i} a[{k}] = {} vs {fd}", s.points[i].acc[k]);
+                }
+            }
+            for l in 0..m.links.len() {
+                let fd = (sp.links[l].omega - sm.links[l].omega) / (2.0 * H);
+                prop_assert!(close(s.links[l].alpha, fd, qd * qd + qdd.abs() + 1e-3),
+                    "link {l} alpha = {} vs {fd}", s.links[l].alpha);
+                // Rigid-body check of the relative acceleration: a1 - a0 = alpha x r - w^2 r.
+                let def = &m.links[l];
+                for (j, &p) in def.points.iter().enumerate().skip(1) {
+                    let o = s.points[def.points[0]];
+                    let r = sub(s.points[p].pos, o.pos);
+                    let (w, al) = (s.links[l].omega, s.links[l].alpha);
+                    let want = [-al * r[1] - w * w * r[0], al * r[0] - w * w * r[1]];
+                    let got = sub(s.points[p].acc, o.acc);
+                    for k in 0..2 {
+                        prop_assert!(close(got[k], want[k], scale),
+                            "link {l} point {j}: {got:?} vs {want:?}");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,459 @@
+//! The crank + wrist-dyad view of a model: which of its points play the four-bar roles (crank
+//! pivot O0, crank tip O1, wrist O2, rocker pivot O4, footplate O3), the four-bar geometry they
+//! span (L1, L2, L4, the wrist's assembly side), and what follows from it: the wrist in closed
+//! form, the dead centres, the coupler and rocker directions phi2, phi4 and the DH angles of
+//! the SPEC.
+
+use crate::{wrap_angle, wrap_angle_deg, LinkageError, Model, PointKind, PoseBuf, Side};
+use thiserror::Error;
+
+/// Why a model has no four-bar view, or a four-bar position does not exist.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum FourBarError {
+    /// The model's structure is not a crank with a wrist dyad joining its tip to the ground.
+    #[error("model {model} is not a four-bar this planner understands: {reason}")]
+    NotAFourBar { model: &'static str, reason: String },
+    /// The requested position does not exist (no dead centre of that kind, ...).
+    #[error("cannot plan this motion: {reason}")]
+    Infeasible { reason: String },
+    /// A kinematic evaluation of the model failed.
+    #[error(transparent)]
+    Linkage(#[from] LinkageError),
+}
+
+/// Which dead-centre (toggle) position: crank and coupler collinear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeadCentreKind {
+    /// Crank and coupler in line, `|O2 - O0| = L1 + L2`.
+    Extended,
+    /// Crank folded back onto the coupler, `|O2 - O0| = L2 - L1`.
+    Folded,
+}
+
+/// The two dead-centre crank angles of a four-bar, rad in (-pi, pi].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeadCentres {
+    /// Crank angle at the extended dead centre.
+    pub extended: f64,
+    /// Crank angle at the folded dead centre.
+    pub folded: f64,
+}
+
+/// The DH offsets of the SPEC's convention, degrees: `theta2 = phi2 - q + offset2`,
+/// `theta4 = phi4 - phi2 - offset4`, chosen so that both angles are 0 at `q = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DhOffsets {
+    /// theta2 offset, degrees.
+    pub offset2_deg: f64,
+    /// theta4 offset, degrees.
+    pub offset4_deg: f64,
+}
+
+/// The crank + wrist-dyad view of a model, read from [`Model::mechanism`].
+///
+/// The wrist (the point [`Model::wrist_name`]) must be a `Dyad` point joining the crank tip
+/// (a `Crank` point whose pivot is a `Ground` point) and a `Ground` point (the rocker pivot).
+///
+/// The point fields are indices into the mechanism's points and every pose's points;
+/// [`FourBar::name`] gives their names.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FourBar {
+    /// The crank axis (O0).
+    pub crank_pivot: usize,
+    /// The crank tip (O1).
+    pub crank_tip: usize,
+    /// The wrist (O2), the dyad point on the crank tip.
+    pub wrist: usize,
+    /// The wrist dyad's other centre (O4), a ground point.
+    pub rocker_pivot: usize,
+    /// The footplate (O3).
+    pub footplate: usize,
+    /// Position of the crank axis O0, m.
+    pub crank_axis: [f64; 2],
+    /// Crank length L1 = |O0 O1|, m.
+    pub crank_length: f64,
+    /// Coupler length L2 = |O1 O2| (crank tip to wrist), m.
+    pub coupler_length: f64,
+    /// Position of the rocker pivot O4, m.
+    pub rocker_axis: [f64; 2],
+    /// Rocker length L4 = |O4 O2|, m.
+    pub rocker_length: f64,
+    /// Assembly side of the wrist dyad, relative to its directed line `a -> b`.
+    pub wrist_side: Side,
+    /// Whether the dyad's first point `a` is the crank tip (otherwise it is the rocker pivot).
+    pub crank_tip_first: bool,
+    /// The names of the mechanism's points.
+    names: Vec<&'static str>,
+}
+
+pub(crate) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+pub(crate) fn norm(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// Direction of `from -> to`, rad in [-pi, pi].
+fn direction(from: [f64; 2], to: [f64; 2]) -> f64 {
+    (to[1] - from[1]).atan2(to[0] - from[0])
+}
+
+/// The two intersections of circle(c1, r1) and circle(c2, r2), or `None` if they do not meet.
+fn circle_intersections(c1: [f64; 2], r1: f64, c2: [f64; 2], r2: f64) -> Option<[[f64; 2]; 2]> {
+    let dv = sub(c2, c1);
+    let d = norm(dv);
+    if d == 0.0 {
+        return None;
+    }
+    let along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+    let h2 = r1 * r1 - along * along;
+    if h2 < 0.0 {
+        return None;
+    }
+    let h = h2.sqrt();
+    let ex = [dv[0] / d, dv[1] / d];
+    let base = [c1[0] + along * ex[0], c1[1] + along * ex[1]];
+    Some([
+        [base[0] - h * ex[1], base[1] + h * ex[0]],
+        [base[0] + h * ex[1], base[1] - h * ex[0]],
+    ])
+}
+
+/// Tolerance on positions when checking the model's pose against the mechanism's geometry, as a
+/// fraction of the linkage size (generated code and this module round differently).
+pub(crate) const GEOMETRY_TOL: f64 = 1e-9;
+
+impl FourBar {
+    /// Finds the four-bar roles and geometry in `model.mechanism()`.
+    pub fn from_model(model: &dyn Model) -> Result<Self, FourBarError> {
+        let mech = model.mechanism();
+        let bad = |reason: String| FourBarError::NotAFourBar {
+            model: model.name(),
+            reason,
+        };
+        let wrist_name = model.wrist_name().ok_or_else(|| {
+            bad("it has no wrist (a dyad joining the crank tip and a ground point)".to_string())
+        })?;
+        let wrist = mech
+            .point_index(wrist_name)
+            .ok_or_else(|| bad(format!("no point named {wrist_name} (the wrist)")))?;
+        let PointKind::Dyad {
+            a,
+            length_a,
+            b,
+            length_b,
+            side,
+        } = mech.points[wrist].kind
+        else {
+            return Err(bad(format!("the wrist {wrist_name} is not a dyad point")));
+        };
+        let crank = |i: usize| match mech.points[i].kind {
+            PointKind::Crank { pivot, length } => Some((pivot, length)),
+            _ => None,
+        };
+        let ground = |i: usize| match mech.points[i].kind {
+            PointKind::Ground { at } => Some(at),
+            _ => None,
+        };
+        let joined = (crank(a), ground(b), crank(b), ground(a));
+        let (crank_tip_first, (pivot, l1), o4, l2, l4) = match joined {
+            (Some(c), Some(g), _, _) => (true, c, g, length_a, length_b),
+            (_, _, Some(c), Some(g)) => (false, c, g, length_b, length_a),
+            _ => {
+                let (na, nb) = (mech.points[a].name, mech.points[b].name);
+                return Err(bad(format!(
+                    "the wrist {wrist_name} joins {na} and {nb}, not the crank tip and a ground point"
+                )));
+            }
+        };
+        let (crank_tip, rocker_pivot) = if crank_tip_first { (a, b) } else { (b, a) };
+        let o0 = ground(pivot).ok_or_else(|| {
+            bad(format!(
+                "the crank pivot {} is not a ground point",
+                mech.points[pivot].name
+            ))
+        })?;
+        for (name, v) in [
+            ("crank length", l1),
+            ("coupler length", l2),
+            ("rocker length", l4),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(format!("{name} = {v} m")));
+            }
+        }
+        Ok(Self {
+            crank_pivot: pivot,
+            crank_tip,
+            wrist,
+            rocker_pivot,
+            footplate: mech.footplate,
+            crank_axis: o0,
+            crank_length: l1,
+            coupler_length: l2,
+            rocker_axis: o4,
+            rocker_length: l4,
+            wrist_side: side,
+            crank_tip_first,
+            names: mech.points.iter().map(|p| p.name).collect(),
+        })
+    }
+
+    /// The name of the mechanism's point `point` (one of the role indices, e.g. `self.wrist`).
+    pub fn name(&self, point: usize) -> &'static str {
+        self.names[point]
+    }
+
+    fn crank_tip_at(&self, q: f64) -> [f64; 2] {
+        let (s, c) = q.sin_cos();
+        [
+            self.crank_axis[0] + self.crank_length * c,
+            self.crank_axis[1] + self.crank_length * s,
+        ]
+    }
+
+    /// Signed distance-like measure of how well `w` satisfies the dyad's side with crank tip
+    /// `tip`: positive on the declared side.
+    fn side_measure(&self, tip: [f64; 2], w: [f64; 2]) -> f64 {
+        let (pa, pb) = if self.crank_tip_first {
+            (tip, self.rocker_axis)
+        } else {
+            (self.rocker_axis, tip)
+        };
+        let c = cross(sub(pb, pa), sub(w, pa));
+        match self.wrist_side {
+            Side::Left => c,
+            Side::Right => -c,
+        }
+    }
+
+    /// The wrist position at crank angle `q` (forward kinematics of the dyad), or `None` where
+    /// the loop does not close.
+    pub fn wrist(&self, q: f64) -> Option<[f64; 2]> {
+        let tip = self.crank_tip_at(q);
+        let cands = circle_intersections(
+            tip,
+            self.coupler_length,
+            self.rocker_axis,
+            self.rocker_length,
+        )?;
+        let m0 = self.side_measure(tip, cands[0]);
+        let m1 = self.side_measure(tip, cands[1]);
+        Some(if m0 >= m1 { cands[0] } else { cands[1] })
+    }
+
+    /// The wrist position of the model's own pose at crank angle `q`.
+    pub(crate) fn pose_wrist(&self, model: &dyn Model, q: f64) -> Result<[f64; 2], FourBarError> {
+        let pose = model.pose(q)?;
+        pose.points
+            .get(self.wrist)
+            .copied()
+            .ok_or_else(|| FourBarError::NotAFourBar {
+                model: model.name(),
+                reason: format!("the pose has no point {}", self.name(self.wrist)),
+            })
+    }
+
+    /// The crank angle (in (-pi, pi]) and wrist position of one dead centre, in closed form:
+    /// the wrist lies on circle(O0, L1 + L2) (extended) or circle(O0, L2 - L1) (folded) and on
+    /// circle(O4, L4), on the side of the assembly branch.
+    pub fn dead_centre(&self, kind: DeadCentreKind) -> Result<(f64, [f64; 2]), FourBarError> {
+        let (l1, l2) = (self.crank_length, self.coupler_length);
+        let (radius, sign) = match kind {
+            DeadCentreKind::Extended => (l1 + l2, 1.0),
+            DeadCentreKind::Folded => {
+                if l2 <= l1 {
+                    return Err(FourBarError::Infeasible {
+                        reason: format!(
+                            "the folded dead centre needs the coupler ({l2} m) longer than the crank ({l1} m)"
+                        ),
+                    });
+                }
+                (l2 - l1, -1.0)
+            }
+        };
+        let o0 = self.crank_axis;
+        let cands = circle_intersections(o0, radius, self.rocker_axis, self.rocker_length)
+            .ok_or_else(|| FourBarError::Infeasible {
+                reason: format!(
+                    "no {} dead centre: the circle of radius {radius:.6} m about the crank axis {} does not meet the circle of radius {:.6} m about {} ({:.6}, {:.6}) m",
+                    format!("{kind:?}").to_lowercase(),
+                    self.name(self.crank_pivot),
+                    self.rocker_length,
+                    self.name(self.rocker_pivot),
+                    self.rocker_axis[0],
+                    self.rocker_axis[1],
+                ),
+            })?;
+        let tip_of = |w: [f64; 2]| {
+            let r = sub(w, o0);
+            let d = norm(r);
+            [o0[0] + sign * l1 * r[0] / d, o0[1] + sign * l1 * r[1] / d]
+        };
+        let m: Vec<f64> = cands
+            .iter()
+            .map(|&w| self.side_measure(tip_of(w), w))
+            .collect();
+        let k = if m[0] >= m[1] { 0 } else { 1 };
+        let scale = (l1 + l2 + self.rocker_length).powi(2);
+        if m[k] <= 1e-12 * scale {
+            return Err(FourBarError::Infeasible {
+                reason: format!(
+                    "the {kind:?} dead centre is degenerate (wrist on the line of the dyad, side measures {m:?})"
+                ),
+            });
+        }
+        let w = cands[k];
+        let tip = tip_of(w);
+        Ok((direction(o0, tip), w))
+    }
+
+    /// The coupler angle phi2 (direction O1 -> O2) and the direction O2 -> O4 phi4 of `pose`,
+    /// rad in (-pi, pi].
+    pub fn angles(&self, pose: &PoseBuf<f64>) -> (f64, f64) {
+        let (o1, o2, o4) = (
+            pose.points[self.crank_tip],
+            pose.points[self.wrist],
+            pose.points[self.rocker_pivot],
+        );
+        (wrap_angle(direction(o1, o2)), wrap_angle(direction(o2, o4)))
+    }
+
+    /// theta2 = phi2 - q and theta4 = phi4 - phi2 of `pose`, degrees, without the DH offsets.
+    fn dh_raw_deg(&self, pose: &PoseBuf<f64>) -> [f64; 2] {
+        let (phi2, phi4) = self.angles(pose);
+        [(phi2 - pose.q).to_degrees(), (phi4 - phi2).to_degrees()]
+    }
+
+    /// The DH offsets of `model`, from its pose at `q = 0`.
+    pub fn dh_offsets(&self, model: &dyn Model) -> Result<DhOffsets, LinkageError> {
+        let [theta2, theta4] = self.dh_raw_deg(&model.pose(0.0)?);
+        Ok(DhOffsets {
+            offset2_deg: -theta2,
+            offset4_deg: theta4,
+        })
+    }
+
+    /// theta2 and theta4 (DH with `offsets`, degrees, wrapped to (-180, 180]) of `pose`.
+    pub fn dh_angles_deg(&self, pose: &PoseBuf<f64>, offsets: &DhOffsets) -> [f64; 2] {
+        let [theta2, theta4] = self.dh_raw_deg(pose);
+        [
+            wrap_angle_deg(theta2 + offsets.offset2_deg),
+            wrap_angle_deg(theta4 - offsets.offset4_deg),
+        ]
+    }
+}
+
+/// The extended and folded dead-centre crank angles of a four-bar model, in closed form from
+/// its mechanism, checked against the model's own pose (the wrist position must agree to
+/// 1e-9 of the linkage size).
+pub fn dead_centres(model: &dyn Model) -> Result<DeadCentres, FourBarError> {
+    let fb = FourBar::from_model(model)?;
+    let scale = fb.crank_length + fb.coupler_length + fb.rocker_length;
+    let mut out = [0.0; 2];
+    for (slot, kind) in out
+        .iter_mut()
+        .zip([DeadCentreKind::Extended, DeadCentreKind::Folded])
+    {
+        let (q, w) = fb.dead_centre(kind)?;
+        let wm = fb.pose_wrist(model, q)?;
+        if norm(sub(wm, w)) > GEOMETRY_TOL * scale {
+            return Err(FourBarError::NotAFourBar {
+                model: model.name(),
+                reason: format!(
+                    "at the {kind:?} dead centre q = {q} rad the mechanism puts the wrist at {w:?} but the model's pose at {wm:?}"
+                ),
+            });
+        }
+        *slot = q;
+    }
+    Ok(DeadCentres {
+        extended: out[0],
+        folded: out[1],
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_models::{FourBarModel, Pendulum};
+    use crate::PoseView;
+
+    #[test]
+    fn the_roles_of_the_test_four_bar() {
+        let m = FourBarModel::default();
+        let fb = FourBar::from_model(&m).unwrap();
+        let names = [
+            fb.crank_pivot,
+            fb.crank_tip,
+            fb.wrist,
+            fb.rocker_pivot,
+            fb.footplate,
+        ]
+        .map(|i| fb.name(i));
+        assert_eq!(names, ["O0", "O1", "O2", "O4", "O3"]);
+        assert_eq!(
+            (fb.crank_length, fb.coupler_length, fb.rocker_length),
+            (m.l1, m.l2, m.l4)
+        );
+        assert_eq!((fb.crank_axis, fb.rocker_axis), ([0.0, 0.0], m.o4));
+        assert!(matches!(
+            FourBar::from_model(&Pendulum::default()),
+            Err(FourBarError::NotAFourBar { .. })
+        ));
+    }
+
+    #[test]
+    fn closed_form_wrist_angles_and_dh_angles_agree_with_the_pose() {
+        let m = FourBarModel::default();
+        let fb = FourBar::from_model(&m).unwrap();
+        let offsets = fb.dh_offsets(&m).unwrap();
+        assert_eq!(
+            fb.dh_angles_deg(&m.pose(0.0).unwrap(), &offsets),
+            [0.0, 0.0]
+        );
+        for k in 0..36 {
+            let q = -3.0 + 0.17 * k as f64;
+            let pose = m.pose(q).unwrap();
+            let w = fb.wrist(q).unwrap();
+            assert!(norm(sub(w, pose.points[fb.wrist])) < 1e-12, "q = {q}");
+            // The fixture's link angles: coupler O1 -> O2, rocker O4 -> O2.
+            let (phi2, phi4) = fb.angles(&pose);
+            assert!(wrap_angle(phi2 - pose.link_angles[1]).abs() < 1e-12);
+            assert!(wrap_angle(phi4 - pose.link_angles[2] - std::f64::consts::PI).abs() < 1e-12);
+            let [t2, t4] = fb.dh_angles_deg(&pose, &offsets);
+            let want2 = (phi2 - q).to_degrees() + offsets.offset2_deg;
+            assert!(wrap_angle_deg(t2 - want2).abs() < 1e-9 && t2 > -180.0 && t2 <= 180.0);
+            let want4 = (phi4 - phi2).to_degrees() - offsets.offset4_deg;
+            assert!(wrap_angle_deg(t4 - want4).abs() < 1e-9 && t4 > -180.0 && t4 <= 180.0);
+        }
+    }
+
+    #[test]
+    fn dead_centres_are_where_crank_and_coupler_are_collinear() {
+        let m = FourBarModel::default();
+        let dc = dead_centres(&m).unwrap();
+        let (l1, l2) = (m.l1, m.l2);
+        for (q, dist) in [(dc.extended, l1 + l2), (dc.folded, l2 - l1)] {
+            let pose = m.pose(q).unwrap();
+            let w = pose.point("O2").unwrap();
+            assert!((w[0].hypot(w[1]) - dist).abs() < 1e-12, "q = {q}");
+            // The rocker stops there: its angle is stationary in q (central difference,
+            // h = 1e-5: O(h^2) = 1e-10 truncation, ~1e-11 rounding).
+            let rocker = |q: f64| m.pose(q).unwrap().link_angles[2];
+            let h = 1e-5;
+            assert!(((rocker(q + h) - rocker(q - h)) / (2.0 * h)).abs() < 1e-6);
+        }
+        // GaitTrainer numbers (hand calculation in the review notes): folded near 176.6 deg,
+        // extended near -11.5 deg.
+        assert!(
+            (dc.folded.to_degrees() - 176.6).abs() < 0.2,
+            "{}",
+            dc.folded.to_degrees()
+        );
+        assert!(dc.extended.to_degrees() < 0.0 && dc.extended.to_degrees() > -20.0);
+    }
+}

@@ -1,0 +1,54 @@
+//! Numeric machinery over the models of `linkage-runtime` (std, nalgebra): what checks the
+//! generated code and what runs it in time.
+//!
+//! - [`Model`]: the object-safe `f64` view of any [`linkage_runtime::Linkage`], for code that
+//!   picks a model at run time.
+//! - [`chain`]: numeric kinematics of a [`Mechanism`]; [`newton_euler`]: constrained
+//!   Newton-Euler inverse dynamics on it (torque and bearing loads), independent of generated code.
+//! - [`four_bar`]: the crank + wrist-dyad view of a model ([`FourBar`]: which points are the
+//!   crank pivot, crank tip, wrist, rocker pivot and footplate, the four-bar lengths, the dead
+//!   centres, phi2/phi4 and the DH angles), for the models that are four-bars; [`angle`]: angle
+//!   wrapping.
+//! - [`trajectory`]: crank reference motions (polynomial segments, the E2 wrist-arc plan to a
+//!   dead centre, full revolutions); [`controller`]: the core's control laws as simulator
+//!   controllers, and encoder feedback; [`mod@simulate`]: sampled-data forward simulation.
+//!
+//! The core's types that this crate's API takes and returns are re-exported here.
+
+mod model;
+
+pub mod angle;
+pub mod chain;
+pub mod controller;
+pub mod four_bar;
+pub mod newton_euler;
+pub mod simulate;
+pub mod trajectory;
+
+/// Hand-written mechanisms and models, independent of the generated ones, for tests (here and,
+/// with the `fixtures` feature, in the crates above).
+#[cfg(any(test, feature = "fixtures"))]
+pub mod test_models;
+
+pub use linkage_runtime::{
+    ComputedTorque, ControlError, IkResult, IkSolution, Impedance, JointSample, LinkDef, Linkage,
+    LinkageError, MassElement, Mechanism, OpCounts, OutOfReach, Pd, PdGravity, PointDef, PointKind,
+    PoseBuf, PoseView, Side, Terms,
+};
+pub use model::Model;
+
+pub use angle::{wrap_angle, wrap_angle_deg};
+pub use four_bar::{dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError};
+
+pub use chain::{ChainState, LinkState, PointState};
+pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
+
+pub use controller::{Controller, EncoderFeedback, ModelLaw, ZeroTorque};
+pub use simulate::{
+    simulate, simulate_partial, ConstantForce, ExternalForce, LogSample, NoForce, PartialRun,
+    SimConfig, SimulationError, WithFootMass,
+};
+pub use trajectory::{
+    ArcProfile, Constant, Direction, Hold, PolySegment, Revolutions, Trajectory, TrajectoryError,
+    WristArcPlan, WristSample, DEFAULT_CYCLE_TIME,
+};

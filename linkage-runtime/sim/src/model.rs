@@ -1,0 +1,59 @@
+//! [`Model`]: an object-safe, `f64` view of any [`Linkage`], for code that picks a model at run
+//! time (the study, the command-line program) or wraps one (a plant with a foot mass).
+
+use linkage_runtime::{
+    IkResult, Linkage, LinkageError, Mechanism, OpCounts, PoseBuf, Terms, WristCapability,
+};
+
+/// An object-safe, `f64` view of a model. Every [`Linkage`] is one; the optional capabilities
+/// (the wrist inverse kinematics) answer `None` where the model does not have them.
+pub trait Model {
+    fn name(&self) -> &'static str;
+    fn point_names(&self) -> &'static [&'static str];
+    fn source(&self) -> &'static str;
+    fn terms_op_counts(&self) -> OpCounts;
+    fn footplate_name(&self) -> &'static str;
+    fn mechanism(&self) -> Mechanism;
+    fn pose(&self, q: f64) -> Result<PoseBuf<f64>, LinkageError>;
+    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError>;
+    /// The wrist point's name, where the model has a wrist inverse kinematics.
+    fn wrist_name(&self) -> Option<&'static str>;
+    /// Both crank angles that put the wrist at `wrist`; `None` where the model has no wrist.
+    fn wrist_ik(&self, wrist: [f64; 2]) -> Option<IkResult<f64>>;
+    fn torque(&self, q: f64, qd: f64, qdd: f64, force: [f64; 2]) -> Result<f64, LinkageError> {
+        Ok(self.terms(q, qd)?.torque(qd, qdd, force))
+    }
+}
+
+impl<L: Linkage> Model for L {
+    fn name(&self) -> &'static str {
+        L::NAME
+    }
+    fn point_names(&self) -> &'static [&'static str] {
+        L::POINT_NAMES
+    }
+    fn source(&self) -> &'static str {
+        L::SOURCE
+    }
+    fn terms_op_counts(&self) -> OpCounts {
+        L::TERMS_OP_COUNTS
+    }
+    fn footplate_name(&self) -> &'static str {
+        L::FOOTPLATE
+    }
+    fn mechanism(&self) -> Mechanism {
+        Linkage::mechanism(self)
+    }
+    fn pose(&self, q: f64) -> Result<PoseBuf<f64>, LinkageError> {
+        Ok(PoseBuf::of(&Linkage::pose(self, q)?))
+    }
+    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
+        Linkage::terms(self, q, qd)
+    }
+    fn wrist_name(&self) -> Option<&'static str> {
+        L::WRIST.map(|w| w.point)
+    }
+    fn wrist_ik(&self, wrist: [f64; 2]) -> Option<IkResult<f64>> {
+        L::WRIST.map(|w: WristCapability<L>| (w.ik)(self, wrist))
+    }
+}

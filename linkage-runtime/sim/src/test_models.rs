@@ -1,0 +1,437 @@
+//! Hand-written mechanisms and models shared by this crate's unit tests, independent of the
+//! generated ones.
+//!
+//! - [`gait_trainer`] / [`gait_trainer_with`]: the `GaitTrainer` four-bar of SPEC section 2 as a
+//!   [`Mechanism`] (SI units), with the SPEC lengths or with other ones; [`toggle_four_bar`]:
+//!   one at a toggle of its dyad.
+//! - [`pendulum`]: a single driven link as a [`Mechanism`].
+//! - [`Pendulum`] and [`FourBarModel`]: the same two machines as [`Model`]s, with closed-form
+//!   (pendulum) or dual-number (four-bar) dynamics terms.
+
+use crate::trajectory::datan2;
+use crate::{
+    IkResult, IkSolution, LinkDef, LinkageError, MassElement, Mechanism, Model, OpCounts,
+    OutOfReach, PointDef, PointKind, PoseBuf, Side, Terms,
+};
+use num_dual::{Dual2_64, DualNum};
+
+/// Gravitational acceleration of every test model, m/s^2.
+pub const G: f64 = 9.81;
+
+/// Footplate arm angle relative to the coupler, SPEC section 2.
+pub const ARM_ANGLE_DEG: f64 = -54.0;
+
+/// Mass (kg) and inertia about its own centre of mass (kg m^2) of the gait trainer's mass
+/// elements: crank, coupler bar, footplate arm (on the coupler), rocker.
+const GAIT_TRAINER_MASSES: [(f64, f64); 4] =
+    [(7.7, 0.1318), (1.7, 0.0275), (0.8, 0.00223), (2.4, 0.04172)];
+
+fn element((mass, inertia): (f64, f64), com: [f64; 2]) -> MassElement {
+    MassElement { mass, com, inertia }
+}
+
+/// The ground pivot `O0` at the origin and the crank tip `O1` at `length` from it.
+fn crank_points(length: f64) -> Vec<PointDef> {
+    vec![
+        PointDef {
+            name: "O0",
+            kind: PointKind::Ground { at: [0.0, 0.0] },
+        },
+        PointDef {
+            name: "O1",
+            kind: PointKind::Crank { pivot: 0, length },
+        },
+    ]
+}
+
+/// The driven link `O0-O1` of length `length` carrying one mass element.
+fn crank_link(length: f64, mass: MassElement) -> LinkDef {
+    LinkDef {
+        name: "crank",
+        points: vec![0, 1],
+        local: vec![[0.0, 0.0], [length, 0.0]],
+        masses: vec![mass],
+        driven: true,
+    }
+}
+
+/// The `GaitTrainer` four-bar of SPEC section 2, SI units. Points in construction order
+/// `O0, O1, O4, O2, O3`; links `crank, coupler, rocker`.
+pub fn gait_trainer() -> Mechanism {
+    gait_trainer_with(&FourBarModel::default())
+}
+
+/// The `GaitTrainer` four-bar with the lengths, rocker pivot and arm angle of `g` (the SPEC
+/// masses and inertias, bar centres of mass at mid-length).
+pub fn gait_trainer_with(g: &FourBarModel) -> Mechanism {
+    let FourBarModel {
+        l1,
+        l2,
+        l3,
+        l4,
+        o4,
+        arm,
+    } = *g;
+    let m = GAIT_TRAINER_MASSES;
+    let (s, c) = arm.sin_cos();
+    let o3 = [l2 + l3 * c, l3 * s];
+    let arm_mid = [l2 + 0.5 * l3 * c, 0.5 * l3 * s];
+    let mut points = crank_points(l1);
+    points.extend([
+        PointDef {
+            name: "O4",
+            kind: PointKind::Ground { at: o4 },
+        },
+        PointDef {
+            name: "O2",
+            kind: PointKind::Dyad {
+                a: 1,
+                length_a: l2,
+                b: 2,
+                length_b: l4,
+                side: Side::Right,
+            },
+        },
+        PointDef {
+            name: "O3",
+            kind: PointKind::Rigid {
+                link: 1,
+                from: 3,
+                distance: l3,
+                angle: arm,
+                line: (1, 3),
+            },
+        },
+    ]);
+    Mechanism {
+        name: "GaitTrainer",
+        points,
+        links: vec![
+            crank_link(l1, element(m[0], [0.0, 0.0])),
+            LinkDef {
+                name: "coupler",
+                points: vec![1, 3, 4],
+                local: vec![[0.0, 0.0], [l2, 0.0], o3],
+                masses: vec![element(m[1], [0.5 * l2, 0.0]), element(m[2], arm_mid)],
+                driven: false,
+            },
+            LinkDef {
+                name: "rocker",
+                points: vec![2, 3],
+                local: vec![[0.0, 0.0], [l4, 0.0]],
+                masses: vec![element(m[3], [0.5 * l4, 0.0])],
+                driven: false,
+            },
+        ],
+        footplate: 4,
+        gravity: G,
+    }
+}
+
+/// The four-bar with crank, coupler and rocker 1 m and the rocker pivot `O4` at (3, 0): at
+/// q = 0 the dyad O1-O2-O4 is stretched straight (the circles of `O2` only touch), a toggle of
+/// the undriven coupler and rocker.
+pub fn toggle_four_bar() -> Mechanism {
+    gait_trainer_with(&FourBarModel {
+        l1: 1.0,
+        l2: 1.0,
+        l4: 1.0,
+        o4: [3.0, 0.0],
+        ..FourBarModel::default()
+    })
+}
+
+/// A single driven link (a compound pendulum) turning about the ground point `O0` at the
+/// origin, its tip `O1` (the footplate) at `length`, one mass element.
+pub fn pendulum(length: f64, mass: f64, com: [f64; 2], inertia: f64) -> Mechanism {
+    Mechanism {
+        name: "Pendulum",
+        points: crank_points(length),
+        links: vec![crank_link(length, MassElement { mass, com, inertia })],
+        footplate: 1,
+        gravity: G,
+    }
+}
+
+/// The naming methods of a hand-written [`Model`] (no generated source, no op counts).
+macro_rules! model_names {
+    (
+        name: $name:literal,
+        points: [$($point:literal),*],
+        source: $source:literal,
+        footplate: $foot:literal,
+        wrist: $wrist:expr $(,)?
+    ) => {
+        fn name(&self) -> &'static str {
+            $name
+        }
+        fn point_names(&self) -> &'static [&'static str] {
+            &[$($point),*]
+        }
+        fn source(&self) -> &'static str {
+            $source
+        }
+        fn terms_op_counts(&self) -> OpCounts {
+            OpCounts::default()
+        }
+        fn footplate_name(&self) -> &'static str {
+            $foot
+        }
+        fn wrist_name(&self) -> Option<&'static str> {
+            $wrist
+        }
+    };
+}
+
+/// A pendulum crank: one link of mass `m` with its centre of mass at `r` from the axis
+/// and inertia `i` about it; the footplate is the crank tip at `l`.
+/// `d11 = i + m r^2`, `P = m g r sin q`, `g = m g r cos q`.
+pub struct Pendulum {
+    pub m: f64,
+    pub r: f64,
+    pub i: f64,
+    pub l: f64,
+}
+
+impl Default for Pendulum {
+    fn default() -> Self {
+        // d11 = 0.4125 kg m^2, of the order of the gait trainer's, so that the E4 gains are
+        // stable at 1 kHz (Kd dt / d11 = 0.48 < 2).
+        Self {
+            m: 5.0,
+            r: 0.15,
+            i: 0.3,
+            l: 0.3,
+        }
+    }
+}
+
+impl Model for Pendulum {
+    model_names! {
+        name: "Pendulum",
+        points: ["O0", "O1"],
+        source: "hand-written test pendulum",
+        footplate: "O1",
+        wrist: None,
+    }
+    fn mechanism(&self) -> Mechanism {
+        pendulum(self.l, self.m, [self.r, 0.0], self.i)
+    }
+    fn pose(&self, q: f64) -> Result<PoseBuf<f64>, LinkageError> {
+        let (s, c) = q.sin_cos();
+        Ok(PoseBuf {
+            q,
+            points: vec![[0.0, 0.0], [self.l * c, self.l * s]],
+            link_angles: vec![q],
+            coms: vec![[self.r * c, self.r * s]],
+            names: self.point_names(),
+        })
+    }
+    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
+        if !q.is_finite() {
+            return Err(LinkageError::NonFinite {
+                name: "q",
+                value: q,
+            });
+        }
+        let (s, c) = q.sin_cos();
+        let d11 = self.i + self.m * self.r * self.r;
+        Ok(Terms {
+            d11,
+            dd11: 0.0,
+            c11: 0.0,
+            g: self.m * G * self.r * c,
+            potential: self.m * G * self.r * s,
+            kinetic: 0.5 * d11 * qd * qd,
+            footplate: [self.l * c, self.l * s],
+            jacobian: [-self.l * s, self.l * c],
+            jacobian_dq: [-self.l * c, -self.l * s],
+        })
+    }
+    fn wrist_ik(&self, _: [f64; 2]) -> Option<IkResult<f64>> {
+        None
+    }
+}
+
+type D = Dual2_64;
+
+fn dyad(a: [D; 2], la: f64, b: [D; 2], lb: f64, side: Side) -> Option<[D; 2]> {
+    let dx = b[0] - a[0];
+    let dy = b[1] - a[1];
+    let d2 = dx * dx + dy * dy;
+    let d = d2.sqrt();
+    let along = (d2 + la * la - lb * lb) / (d * 2.0);
+    let h2 = -(along * along) + la * la;
+    if h2.re < 0.0 {
+        return None;
+    }
+    let h = h2.sqrt();
+    let (ex, ey) = (dx / d, dy / d);
+    let sg = match side {
+        Side::Left => 1.0,
+        Side::Right => -1.0,
+    };
+    Some([
+        a[0] + ex * along - ey * h * sg,
+        a[1] + ey * along + ex * h * sg,
+    ])
+}
+
+/// The seed gait trainer written by hand (SI units): crank O0-O1, coupler O1-O2 with the
+/// footplate arm O2-O3 at -54 deg, rocker O4-O2, wrist O2 right of O1 -> O4. Its
+/// [`Model::mechanism`] is [`gait_trainer_with`] of its fields.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FourBarModel {
+    pub l1: f64,
+    pub l2: f64,
+    pub l3: f64,
+    pub l4: f64,
+    pub o4: [f64; 2],
+    pub arm: f64,
+}
+
+impl Default for FourBarModel {
+    fn default() -> Self {
+        Self {
+            l1: 0.185,
+            l2: 0.438,
+            l3: 0.176,
+            l4: 0.454,
+            o4: [0.5475, 0.330],
+            arm: ARM_ANGLE_DEG.to_radians(),
+        }
+    }
+}
+
+/// World positions O0, O1, O4, O2, O3, coupler and rocker angles, COMs.
+struct Kin {
+    pts: [[D; 2]; 5],
+    angles: [D; 3],
+    coms: [[D; 2]; 4],
+}
+
+impl FourBarModel {
+    fn kin(&self, q: D) -> Result<Kin, LinkageError> {
+        let z = D::from(0.0);
+        let o0 = [z, z];
+        let (s, c) = (q.re.sin(), q.re.cos());
+        // sin/cos on the dual: derivative chain by hand.
+        let sq = D::new(s, c * q.v1, -s * q.v1 * q.v1 + c * q.v2);
+        let cq = D::new(c, -s * q.v1, -c * q.v1 * q.v1 - s * q.v2);
+        let o1 = [cq * self.l1, sq * self.l1];
+        let o4 = [D::from(self.o4[0]), D::from(self.o4[1])];
+        let o2 = dyad(o1, self.l2, o4, self.l4, Side::Right).ok_or(LinkageError::NoClosure {
+            q: q.re,
+            point: "O2",
+            reason: "do not meet",
+        })?;
+        let phi_c = datan2(o2[1] - o1[1], o2[0] - o1[0]);
+        let phi_r = datan2(o2[1] - o4[1], o2[0] - o4[0]);
+        let (ca, sa) = (self.arm.cos(), self.arm.sin());
+        let ux = (o2[0] - o1[0]) / self.l2;
+        let uy = (o2[1] - o1[1]) / self.l2;
+        let ax = ux * ca - uy * sa;
+        let ay = ux * sa + uy * ca;
+        let o3 = [o2[0] + ax * self.l3, o2[1] + ay * self.l3];
+        let mid = |p: [D; 2], r: [D; 2]| [(p[0] + r[0]) * 0.5, (p[1] + r[1]) * 0.5];
+        Ok(Kin {
+            pts: [o0, o1, o4, o2, o3],
+            angles: [q, phi_c, phi_r],
+            coms: [o0, mid(o1, o2), mid(o2, o3), mid(o4, o2)],
+        })
+    }
+}
+
+impl Model for FourBarModel {
+    model_names! {
+        name: "TestFourBar",
+        points: ["O0", "O1", "O4", "O2", "O3"],
+        source: "hand-written test four-bar",
+        footplate: "O3",
+        wrist: Some("O2"),
+    }
+    fn mechanism(&self) -> Mechanism {
+        Mechanism {
+            name: "TestFourBar",
+            ..gait_trainer_with(self)
+        }
+    }
+    fn pose(&self, q: f64) -> Result<PoseBuf<f64>, LinkageError> {
+        let k = self.kin(D::from(q))?;
+        let re = |p: [D; 2]| [p[0].re, p[1].re];
+        Ok(PoseBuf {
+            q,
+            points: k.pts.iter().map(|&p| re(p)).collect(),
+            link_angles: k.angles.iter().map(|a| a.re).collect(),
+            coms: k.coms.iter().map(|&p| re(p)).collect(),
+            names: self.point_names(),
+        })
+    }
+    fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
+        let k = self.kin(D::new(q, 1.0, 0.0))?;
+        let m = GAIT_TRAINER_MASSES;
+        // Body angle of each mass element: crank, coupler, coupler, rocker.
+        let ang = [k.angles[0], k.angles[1], k.angles[1], k.angles[2]];
+        let (mut d11, mut dd11, mut g, mut p) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..4 {
+            let (mass, inertia) = m[i];
+            let c = k.coms[i];
+            let a = ang[i];
+            d11 += mass * (c[0].v1 * c[0].v1 + c[1].v1 * c[1].v1) + inertia * a.v1 * a.v1;
+            dd11 +=
+                2.0 * mass * (c[0].v1 * c[0].v2 + c[1].v1 * c[1].v2) + 2.0 * inertia * a.v1 * a.v2;
+            g += mass * G * c[1].v1;
+            p += mass * G * c[1].re;
+        }
+        let f = k.pts[4];
+        Ok(Terms {
+            d11,
+            dd11,
+            c11: 0.5 * dd11 * qd,
+            g,
+            potential: p,
+            kinetic: 0.5 * d11 * qd * qd,
+            footplate: [f[0].re, f[1].re],
+            jacobian: [f[0].v1, f[1].v1],
+            jacobian_dq: [f[0].v2, f[1].v2],
+        })
+    }
+    fn wrist_ik(&self, w: [f64; 2]) -> Option<IkResult<f64>> {
+        Some(self.ik(w))
+    }
+}
+
+impl FourBarModel {
+    fn ik(&self, w: [f64; 2]) -> Result<[IkSolution<f64>; 2], LinkageError> {
+        let distance = (w[0] - self.o4[0]).hypot(w[1] - self.o4[1]);
+        if (distance - self.l4).abs() > 1e-9 {
+            return Err(LinkageError::OutOfReach {
+                x: w[0],
+                y: w[1],
+                point: "O2",
+                reason: OutOfReach::OffArc {
+                    other: "O4",
+                    distance,
+                    radius: self.l4,
+                },
+            });
+        }
+        let o0 = [D::from(0.0), D::from(0.0)];
+        let wd = [D::from(w[0]), D::from(w[1])];
+        let mut out = Vec::new();
+        for side in [Side::Left, Side::Right] {
+            let tip =
+                dyad(o0, self.l1, wd, self.l2, side).ok_or_else(|| LinkageError::OutOfReach {
+                    x: w[0],
+                    y: w[1],
+                    point: "O2",
+                    reason: OutOfReach::Unreachable,
+                })?;
+            out.push(IkSolution {
+                branch: side,
+                q: tip[1].re.atan2(tip[0].re),
+            });
+        }
+        Ok([out[0], out[1]])
+    }
+}

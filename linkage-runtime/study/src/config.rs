@@ -1,0 +1,764 @@
+//! The study's settings: every number of SPEC section 4, with its default, overridable from a
+//! TOML file.
+//!
+//! Every section and every field is optional (`#[serde(default)]`); unknown sections and fields
+//! are errors (`#[serde(deny_unknown_fields)]`), so a misspelt key never goes unnoticed.
+//! [`StudyConfig::validate`] checks every value before anything is computed or written and
+//! names the offending field and value. Units: SI (N, m, s, rad/s, N m/rad), angles in degrees
+//! where the field name ends in `_deg`.
+//!
+//! ```toml
+//! [load]            # the patient's footplate force, N (E3, E4, E5, E7)
+//! fx = 0.0
+//! fy = -300.0
+//!
+//! [plant]           # the simulated plant, when it differs from the controllers' model
+//! foot_mass_kg = 0.0  # point mass at the footplate (the patient's foot), unknown to the
+//!                     # controllers; 0: the plant is the controllers' model
+//!
+//! [sim]             # forward simulation (E4, E5, E6, E7)
+//! rate_hz = 1000.0  # controller rate
+//! substeps = 10     # RK4 steps per control period
+//! encoder_counts_per_rev = 0  # 0: exact q and qd fed back; else (>= 16) the controllers see
+//!                             # the angle quantised to this many counts per revolution and a
+//!                             # rate by backward differences of the counts, as on the robot
+//!
+//! [e2]             # the planned wrist motion to the folded dead centre (E2, and E3-E5 along it)
+//! profile = "cubic"   # wrist x in time: "cubic" (zero wrist velocity at both ends; the crank
+//!                     # passes the dead centre at a finite rate) or "quintic" (zero velocity
+//!                     # and acceleration; needs stop_short_deg > 0: into the dead centre itself
+//!                     # the crank acceleration is unbounded)
+//! stop_short_deg = 0.0  # end this many degrees of crank angle before the dead centre (0: at
+//!                       # it; else at least 0.001)
+//!
+//! [e4]
+//! kp_low = 100.0
+//! kd_low = 2.0
+//! kp_high = 10000.0
+//! kd_high = 200.0
+//!
+//! [e5]
+//! kp = 150.0
+//! kv = 70.0
+//! mismatch_foot_mass_kg = 1.5  # the extra CTC run with a foot unknown to it (0: no such run)
+//! ```
+
+use linkage_sim::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a configuration cannot be used.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read the configuration file {path}: {source}")]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML for [`StudyConfig`] (syntax, unknown key, wrong type).
+    #[error("invalid configuration file {path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    /// A value outside its allowed range.
+    #[error("invalid configuration value {field} = {value}: {reason}")]
+    Invalid {
+        field: &'static str,
+        value: String,
+        reason: &'static str,
+    },
+}
+
+/// The footplate load (the patient's force), N, world frame (y up).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoadConfig {
+    /// Horizontal component, N (+x to the right).
+    pub fx: f64,
+    /// Vertical component, N (+y up; the default 300 N straight down is a partial body-weight
+    /// load).
+    pub fy: f64,
+}
+
+impl Default for LoadConfig {
+    fn default() -> Self {
+        Self {
+            fx: 0.0,
+            fy: -300.0,
+        }
+    }
+}
+
+impl LoadConfig {
+    /// The force vector, N.
+    pub fn force(&self) -> [f64; 2] {
+        [self.fx, self.fy]
+    }
+}
+
+/// The simulated plant of every closed-loop run (E4 to E7), where it differs from the model the
+/// controllers use. The controllers always use the unmodified model: they do not know about
+/// these changes.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// A point mass at the footplate (the patient's foot), kg, finite and non-negative; 0 (the
+    /// default) leaves the plant equal to the controllers' model.
+    pub foot_mass_kg: f64,
+}
+
+/// Smallest non-zero encoder resolution, counts per revolution.
+pub const MIN_ENCODER_COUNTS: u32 = 16;
+
+/// Forward-simulation settings shared by E4 to E7.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSettings {
+    /// Controller rate, Hz (the logs are written at this rate).
+    pub rate_hz: f64,
+    /// Runge-Kutta steps per control period.
+    pub substeps: usize,
+    /// Viscous damping in the crank bearing, N m s/rad.
+    pub joint_damping: f64,
+    /// Encoder resolution, counts per revolution: 0 (the default) feeds the controllers the
+    /// exact angle and rate; otherwise (at least 16) every controller sees the angle quantised
+    /// to this many counts and a rate estimated by the backward difference of consecutive
+    /// samples ([`linkage_sim::EncoderFeedback`]), as on the real robot.
+    pub encoder_counts_per_rev: u32,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            rate_hz: 1000.0,
+            substeps: 10,
+            joint_damping: 0.0,
+            encoder_counts_per_rev: 0,
+        }
+    }
+}
+
+/// E1: kinematics over a crank turn.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E1Config {
+    /// Crank-angle step of the kinematics table, degrees.
+    pub step_deg: f64,
+    /// The inverse-kinematics example takes the wrist point of this crank angle, degrees.
+    pub ik_q_deg: f64,
+    /// Frames of the animation over one cycle (its period is `e7.cycle_time`).
+    pub animation_frames: usize,
+}
+
+impl Default for E1Config {
+    fn default() -> Self {
+        Self {
+            step_deg: 1.0,
+            ik_q_deg: 60.0,
+            animation_frames: 72,
+        }
+    }
+}
+
+/// The time profile of the E2 wrist x coordinate (TOML: `"cubic"` or `"quintic"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WristProfile {
+    /// Rest-to-rest cubic: zero wrist velocity at both ends ([`ArcProfile::Cubic`]).
+    #[default]
+    Cubic,
+    /// Rest-to-rest quintic: zero wrist velocity and acceleration at both ends
+    /// ([`ArcProfile::Quintic`]); only with `e2.stop_short_deg > 0`.
+    Quintic,
+}
+
+impl From<WristProfile> for ArcProfile {
+    fn from(p: WristProfile) -> Self {
+        match p {
+            WristProfile::Cubic => ArcProfile::Cubic,
+            WristProfile::Quintic => ArcProfile::Quintic,
+        }
+    }
+}
+
+/// Smallest non-zero `e2.stop_short_deg`, degrees: closer targets are snapped onto the dead
+/// centre by the plan (within 1e-6 rad) or are ill-conditioned there.
+pub const MIN_STOP_SHORT_DEG: f64 = 1e-3;
+
+/// E2 (and E3): the planned wrist motion to the folded dead centre.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E2Config {
+    /// Start crank angle, degrees.
+    pub q0_deg: f64,
+    /// Duration of the motion, s.
+    pub duration: f64,
+    /// Sample rate of the E2 and E3 tables, Hz.
+    pub sample_rate_hz: f64,
+    /// Time profile of the wrist x coordinate. `Quintic` needs `stop_short_deg > 0`: a
+    /// quintic into the dead centre leaves the crank acceleration unbounded there.
+    pub profile: WristProfile,
+    /// Crank angle, degrees, before the folded dead centre at which the motion ends: 0 (the
+    /// default) ends at the dead centre, otherwise at least [`MIN_STOP_SHORT_DEG`] and less
+    /// than the crank angle from `q0_deg` to the dead centre.
+    pub stop_short_deg: f64,
+}
+
+impl Default for E2Config {
+    fn default() -> Self {
+        Self {
+            q0_deg: 0.0,
+            duration: 1.0,
+            sample_rate_hz: 1000.0,
+            profile: WristProfile::Cubic,
+            stop_short_deg: 0.0,
+        }
+    }
+}
+
+impl E2Config {
+    /// Whether the motion ends at the folded dead centre (`stop_short_deg = 0`).
+    pub fn ends_at_dead_centre(&self) -> bool {
+        self.stop_short_deg == 0.0
+    }
+}
+
+/// E4: independent-joint PD gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E4Config {
+    /// Low proportional gain, N m/rad.
+    pub kp_low: f64,
+    /// Low derivative gain, N m s/rad.
+    pub kd_low: f64,
+    /// High proportional gain, N m/rad.
+    pub kp_high: f64,
+    /// High derivative gain, N m s/rad.
+    pub kd_high: f64,
+}
+
+impl Default for E4Config {
+    fn default() -> Self {
+        Self {
+            kp_low: 100.0,
+            kd_low: 2.0,
+            kp_high: 10_000.0,
+            kd_high: 200.0,
+        }
+    }
+}
+
+/// E5: computed-torque gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E5Config {
+    /// Position gain, 1/s^2.
+    pub kp: f64,
+    /// Velocity gain, 1/s.
+    pub kv: f64,
+    /// The foot mass of the extra CTC run, kg: the plant carries this point mass at the
+    /// footplate (in place of `plant.foot_mass_kg`) and the controller does not know it
+    /// (`e5_ctc_mismatch.csv`); 0 skips the run.
+    pub mismatch_foot_mass_kg: f64,
+}
+
+impl Default for E5Config {
+    fn default() -> Self {
+        Self {
+            kp: 150.0,
+            kv: 70.0,
+            mismatch_foot_mass_kg: 1.5,
+        }
+    }
+}
+
+/// E6: stiffness of the held footplate under a steady push.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E6Config {
+    /// The crank angle the controllers hold, degrees.
+    pub q_deg: f64,
+    /// The force of the summary rows, N (magnitude).
+    pub force_n: f64,
+    /// Further force magnitudes of the sweep, N (`force_n` is always included).
+    pub sweep_n: Vec<f64>,
+    /// Direction of the force, degrees from +x (-90: straight down).
+    pub direction_deg: f64,
+    /// Simulated time per run (long enough to settle), s.
+    pub duration: f64,
+    /// Impedance controller's footplate stiffness, N/m.
+    pub impedance_k: f64,
+    /// Impedance controller's footplate damping, N s/m.
+    pub impedance_b: f64,
+}
+
+impl Default for E6Config {
+    fn default() -> Self {
+        Self {
+            q_deg: 0.0,
+            force_n: 100.0,
+            sweep_n: vec![0.0, 25.0, 50.0, 200.0],
+            direction_deg: -90.0,
+            duration: 4.0,
+            impedance_k: 2000.0,
+            impedance_b: 150.0,
+        }
+    }
+}
+
+impl E6Config {
+    /// The force magnitudes of the sweep, sorted, with `force_n` included once.
+    pub fn forces(&self) -> Vec<f64> {
+        let mut f: Vec<f64> = self.sweep_n.clone();
+        f.push(self.force_n);
+        f.sort_by(f64::total_cmp);
+        f.dedup();
+        f
+    }
+
+    /// The force vector of magnitude `magnitude`, N.
+    pub fn force(&self, magnitude: f64) -> [f64; 2] {
+        let (s, c) = self.direction_deg.to_radians().sin_cos();
+        // Exact zeros for the axis directions (cos(-90 deg) is 6e-17, not 0).
+        let clean = |v: f64| if v.abs() < 1e-15 { 0.0 } else { v };
+        [magnitude * clean(c), magnitude * clean(s)]
+    }
+}
+
+/// Sense of the crank rotation in E7 (TOML: `"ccw"` or `"cw"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotation {
+    /// Counter-clockwise (increasing q).
+    Ccw,
+    /// Clockwise.
+    Cw,
+}
+
+impl From<Rotation> for Direction {
+    fn from(r: Rotation) -> Self {
+        match r {
+            Rotation::Ccw => Direction::Ccw,
+            Rotation::Cw => Direction::Cw,
+        }
+    }
+}
+
+/// E7: continuous rotation at gait speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E7Config {
+    /// One gait cycle (one crank revolution), s.
+    pub cycle_time: f64,
+    /// Crank angle at the start of the cycle, degrees.
+    pub q0_deg: f64,
+    /// Sense of rotation.
+    pub direction: Rotation,
+    /// Sample rate of the cycle table, Hz.
+    pub sample_rate_hz: f64,
+    /// Revolutions of the closed-loop run (high-gain PD with the load, started and stopped
+    /// smoothly).
+    pub revolutions: f64,
+    /// Ramp time of the closed-loop run's start and stop, s.
+    pub ramp_time: f64,
+}
+
+impl Default for E7Config {
+    fn default() -> Self {
+        Self {
+            cycle_time: DEFAULT_CYCLE_TIME,
+            q0_deg: 0.0,
+            direction: Rotation::Ccw,
+            sample_rate_hz: 1000.0,
+            revolutions: 3.0,
+            ramp_time: 0.9,
+        }
+    }
+}
+
+/// E8: the force-to-torque map.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct E8Config {
+    /// Crank-angle step, degrees.
+    pub step_deg: f64,
+}
+
+impl Default for E8Config {
+    fn default() -> Self {
+        Self { step_deg: 1.0 }
+    }
+}
+
+/// Every setting of the study. `StudyConfig::default()` is SPEC section 4.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StudyConfig {
+    pub load: LoadConfig,
+    pub plant: PlantConfig,
+    pub sim: SimSettings,
+    pub e1: E1Config,
+    pub e2: E2Config,
+    pub e4: E4Config,
+    pub e5: E5Config,
+    pub e6: E6Config,
+    pub e7: E7Config,
+    pub e8: E8Config,
+}
+
+/// Largest number of rows of one table or samples of one simulation: more is a mistyped rate.
+pub const MAX_SAMPLES: f64 = 1e7;
+
+fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> ConfigError {
+    ConfigError::Invalid {
+        field,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+fn finite(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, v, "must be a finite number"))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, v, "must be finite and non-negative"))
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, v, "must be finite and positive"))
+    }
+}
+
+fn samples(field: &'static str, rate: f64, duration: f64) -> Result<(), ConfigError> {
+    if rate * duration > MAX_SAMPLES {
+        Err(invalid(
+            field,
+            rate,
+            "gives more than 1e7 samples over the run; lower it",
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn step(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    positive(field, v)?;
+    if v > 360.0 {
+        return Err(invalid(field, v, "must not exceed 360 degrees"));
+    }
+    if 360.0 / v > MAX_SAMPLES {
+        return Err(invalid(
+            field,
+            v,
+            "gives more than 1e7 rows; use a larger step",
+        ));
+    }
+    Ok(())
+}
+
+impl StudyConfig {
+    /// Reads and parses a TOML file (missing sections and fields keep their defaults) and
+    /// validates it.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            ConfigError::Parse { message, .. } => ConfigError::Parse {
+                path: path.to_path_buf(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses TOML text and validates it.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: PathBuf::from("<text>"),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The configuration as TOML (every field, with its current value).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("the configuration is plain data")
+    }
+
+    /// Checks every value; the error names the first offending field and its value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        finite("load.fx", self.load.fx)?;
+        finite("load.fy", self.load.fy)?;
+
+        let s = &self.sim;
+        positive("sim.rate_hz", s.rate_hz)?;
+        if s.substeps == 0 {
+            return Err(invalid("sim.substeps", 0, "must be at least 1"));
+        }
+        if s.substeps > 10_000 {
+            return Err(invalid("sim.substeps", s.substeps, "must be at most 10000"));
+        }
+        non_negative("sim.joint_damping", s.joint_damping)?;
+        if s.encoder_counts_per_rev != 0 && s.encoder_counts_per_rev < MIN_ENCODER_COUNTS {
+            return Err(invalid(
+                "sim.encoder_counts_per_rev",
+                s.encoder_counts_per_rev,
+                "must be 0 (exact feedback) or at least 16 counts per revolution",
+            ));
+        }
+        non_negative("plant.foot_mass_kg", self.plant.foot_mass_kg)?;
+
+        step("e1.step_deg", self.e1.step_deg)?;
+        finite("e1.ik_q_deg", self.e1.ik_q_deg)?;
+        if !(2..=3600).contains(&self.e1.animation_frames) {
+            return Err(invalid(
+                "e1.animation_frames",
+                self.e1.animation_frames,
+                "must be between 2 and 3600",
+            ));
+        }
+
+        finite("e2.q0_deg", self.e2.q0_deg)?;
+        positive("e2.duration", self.e2.duration)?;
+        positive("e2.sample_rate_hz", self.e2.sample_rate_hz)?;
+        samples(
+            "e2.sample_rate_hz",
+            self.e2.sample_rate_hz,
+            self.e2.duration,
+        )?;
+        let stop = self.e2.stop_short_deg;
+        non_negative("e2.stop_short_deg", stop)?;
+        if stop > 0.0 && stop < MIN_STOP_SHORT_DEG {
+            return Err(invalid(
+                "e2.stop_short_deg",
+                stop,
+                "must be 0 (end at the dead centre) or at least 0.001 degrees (closer targets are snapped onto the dead centre)",
+            ));
+        }
+        if stop >= 360.0 {
+            return Err(invalid(
+                "e2.stop_short_deg",
+                stop,
+                "must be less than the crank angle from e2.q0_deg to the folded dead centre (below 360 degrees)",
+            ));
+        }
+        if self.e2.profile == WristProfile::Quintic && self.e2.ends_at_dead_centre() {
+            return Err(invalid(
+                "e2.profile",
+                "quintic",
+                "E2 ends at the folded dead centre, where the crank acceleration is unbounded with a quintic wrist profile (zero wrist velocity and acceleration at the end give q - q_dc ~ |t - T|^(3/2), so |qdd| ~ |t - T|^(-1/2)); use profile = \"cubic\" or stop short of the dead centre with e2.stop_short_deg > 0",
+            ));
+        }
+        samples(
+            "sim.rate_hz",
+            s.rate_hz * s.substeps as f64,
+            self.e2.duration,
+        )?;
+
+        let g = &self.e4;
+        non_negative("e4.kp_low", g.kp_low)?;
+        non_negative("e4.kd_low", g.kd_low)?;
+        non_negative("e4.kp_high", g.kp_high)?;
+        non_negative("e4.kd_high", g.kd_high)?;
+        non_negative("e5.kp", self.e5.kp)?;
+        non_negative("e5.kv", self.e5.kv)?;
+        non_negative("e5.mismatch_foot_mass_kg", self.e5.mismatch_foot_mass_kg)?;
+
+        let e6 = &self.e6;
+        finite("e6.q_deg", e6.q_deg)?;
+        non_negative("e6.force_n", e6.force_n)?;
+        if e6.sweep_n.len() > 100 {
+            return Err(invalid(
+                "e6.sweep_n",
+                format!("{} values", e6.sweep_n.len()),
+                "at most 100 forces",
+            ));
+        }
+        for &f in &e6.sweep_n {
+            if !(f.is_finite() && f >= 0.0) {
+                return Err(invalid(
+                    "e6.sweep_n",
+                    f,
+                    "every force magnitude must be finite and non-negative (set the direction with e6.direction_deg)",
+                ));
+            }
+        }
+        finite("e6.direction_deg", e6.direction_deg)?;
+        positive("e6.duration", e6.duration)?;
+        samples("sim.rate_hz", s.rate_hz * s.substeps as f64, e6.duration)?;
+        positive("e6.impedance_k", e6.impedance_k)?;
+        non_negative("e6.impedance_b", e6.impedance_b)?;
+
+        let e7 = &self.e7;
+        positive("e7.cycle_time", e7.cycle_time)?;
+        finite("e7.q0_deg", e7.q0_deg)?;
+        positive("e7.sample_rate_hz", e7.sample_rate_hz)?;
+        samples("e7.sample_rate_hz", e7.sample_rate_hz, e7.cycle_time)?;
+        positive("e7.revolutions", e7.revolutions)?;
+        if e7.revolutions > 1000.0 {
+            return Err(invalid(
+                "e7.revolutions",
+                e7.revolutions,
+                "must be at most 1000",
+            ));
+        }
+        positive("e7.ramp_time", e7.ramp_time)?;
+        if e7.ramp_time > e7.revolutions * e7.cycle_time {
+            return Err(invalid(
+                "e7.ramp_time",
+                e7.ramp_time,
+                "must not exceed e7.revolutions x e7.cycle_time",
+            ));
+        }
+        samples(
+            "sim.rate_hz",
+            s.rate_hz * s.substeps as f64,
+            e7.revolutions * e7.cycle_time + e7.ramp_time,
+        )?;
+
+        step("e8.step_deg", self.e8.step_deg)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_spec_and_valid() {
+        let c = StudyConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.load.force(), [0.0, -300.0]);
+        assert_eq!((c.e4.kp_low, c.e4.kd_low), (100.0, 2.0));
+        assert_eq!((c.e4.kp_high, c.e4.kd_high), (10_000.0, 200.0));
+        assert_eq!((c.e5.kp, c.e5.kv), (150.0, 70.0));
+        assert_eq!(c.e5.mismatch_foot_mass_kg, 1.5);
+        assert_eq!(c.plant.foot_mass_kg, 0.0);
+        assert_eq!(c.sim.encoder_counts_per_rev, 0);
+        assert_eq!(c.e7.cycle_time, 1.8);
+        assert_eq!(c.e6.force(100.0), [0.0, -100.0]);
+        assert_eq!(c.e6.forces(), vec![0.0, 25.0, 50.0, 100.0, 200.0]);
+        assert_eq!(c.e2.profile, WristProfile::Cubic);
+        assert_eq!(c.e2.stop_short_deg, 0.0);
+        assert!(c.e2.ends_at_dead_centre());
+        // The TOML form reads back to the same configuration.
+        assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn partial_files_override_only_what_they_name() {
+        let c = StudyConfig::from_toml("[e4]\nkp_high = 5000\n[load]\nfy = -100.0\n").unwrap();
+        assert_eq!(c.e4.kp_high, 5000.0);
+        assert_eq!(c.e4.kd_high, 200.0);
+        assert_eq!(c.load.force(), [0.0, -100.0]);
+        assert_eq!(c.e7, E7Config::default());
+        let c = StudyConfig::from_toml("[e7]\ndirection = \"cw\"\n").unwrap();
+        assert_eq!(c.e7.direction, Rotation::Cw);
+        let c =
+            StudyConfig::from_toml("[e2]\nprofile = \"quintic\"\nstop_short_deg = 2.5\n").unwrap();
+        assert_eq!(c.e2.profile, WristProfile::Quintic);
+        assert_eq!(ArcProfile::from(c.e2.profile), ArcProfile::Quintic);
+        assert_eq!((c.e2.stop_short_deg, c.e2.duration), (2.5, 1.0));
+        assert!(!c.e2.ends_at_dead_centre());
+        assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
+        // The cubic may stop short too; the default profile is written as "cubic".
+        let c = StudyConfig::from_toml("[e2]\nstop_short_deg = 1\n").unwrap();
+        assert_eq!(c.e2.profile, WristProfile::Cubic);
+        assert!(StudyConfig::default()
+            .to_toml()
+            .contains("profile = \"cubic\""));
+    }
+
+    #[test]
+    fn a_quintic_into_the_dead_centre_is_rejected_with_the_reason() {
+        let msg = |t: &str| StudyConfig::from_toml(t).unwrap_err().to_string();
+        for text in [
+            "[e2]\nprofile = \"quintic\"\n",
+            "[e2]\nprofile = \"quintic\"\nstop_short_deg = 0.0\n",
+        ] {
+            let m = msg(text);
+            for w in [
+                "e2.profile = quintic",
+                "crank acceleration is unbounded",
+                "quintic wrist profile",
+                "profile = \"cubic\"",
+                "e2.stop_short_deg > 0",
+            ] {
+                assert!(m.contains(w), "`{w}` not in: {m}");
+            }
+        }
+        let m = msg("[e2]\nprofile = \"quintc\"\n");
+        assert!(m.contains("quintc"), "{m}");
+        for bad in ["-1.0", "1e-4", "nan", "400.0"] {
+            let m = msg(&format!(
+                "[e2]\nprofile = \"quintic\"\nstop_short_deg = {bad}\n"
+            ));
+            assert!(m.contains("e2.stop_short_deg"), "{bad}: {m}");
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_field_and_the_value() {
+        let msg = |t: &str| StudyConfig::from_toml(t).unwrap_err().to_string();
+        let m = msg("[e4]\nkp_low = -5.0\n");
+        assert!(m.contains("e4.kp_low") && m.contains("-5"), "{m}");
+        let m = msg("[sim]\nrate_hz = 0\n");
+        assert!(m.contains("sim.rate_hz") && m.contains("= 0"), "{m}");
+        let m = msg("[sim]\nsubsteps = 0\n");
+        assert!(m.contains("sim.substeps"), "{m}");
+        let m = msg("[e5]\nkv = nan\n");
+        assert!(m.contains("e5.kv") && m.contains("NaN"), "{m}");
+        let m = msg("[e6]\nsweep_n = [10.0, -1.0]\n");
+        assert!(m.contains("e6.sweep_n") && m.contains("-1"), "{m}");
+        let m = msg("[e7]\nramp_time = 100.0\n");
+        assert!(m.contains("e7.ramp_time"), "{m}");
+        let m = msg("[e2]\nsample_rate_hz = 1e9\n");
+        assert!(m.contains("e2.sample_rate_hz"), "{m}");
+        // Unknown keys and sections, wrong types.
+        let m = msg("[e4]\nkp_hgh = 1.0\n");
+        assert!(m.contains("kp_hgh"), "{m}");
+        let m = msg("[e9]\nx = 1\n");
+        assert!(m.contains("e9"), "{m}");
+        let m = msg("[sim]\nsubsteps = -3\n");
+        assert!(m.contains("substeps") || m.contains("-3"), "{m}");
+        let m = msg("[sim]\nencoder_counts_per_rev = 3\n");
+        assert!(
+            m.contains("sim.encoder_counts_per_rev") && m.contains("= 3"),
+            "{m}"
+        );
+        assert!(StudyConfig::from_toml("[sim]\nencoder_counts_per_rev = 16\n").is_ok());
+        let m = msg("[plant]\nfoot_mass_kg = -1.5\n");
+        assert!(
+            m.contains("plant.foot_mass_kg") && m.contains("-1.5"),
+            "{m}"
+        );
+        let m = msg("[e5]\nmismatch_foot_mass_kg = inf\n");
+        assert!(m.contains("e5.mismatch_foot_mass_kg"), "{m}");
+        let m = msg("[e7]\ndirection = \"up\"\n");
+        assert!(m.contains("up"), "{m}");
+    }
+
+    #[test]
+    fn a_missing_file_is_named() {
+        let e = StudyConfig::from_file(Path::new("/nonexistent/study.toml")).unwrap_err();
+        assert!(matches!(e, ConfigError::Read { .. }));
+        assert!(e.to_string().contains("/nonexistent/study.toml"), "{e}");
+    }
+}

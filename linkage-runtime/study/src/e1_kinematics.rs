@@ -1,0 +1,265 @@
+//! E1 Kinematics: the pose of every joint over a crank turn, the wrist arc, the footplate path
+//! (the gait path the patient feels), the dead centres, the wrist inverse kinematics and an
+//! animation over one cycle.
+//!
+//! Files: `e1_kinematics.csv` (`q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4`: crank tip, wrist,
+//! footplate in m, coupler angle O1->O2 and direction O2->O4 in rad), `e1_dead_centres.csv`
+//! (`kind,q_deg,O2x,O2y`), `e1_ik.csv` (both crank angles of one wrist point),
+//! `e1_footplate_path.svg`, `e1_joint_angles.svg`, `e1_animation.svg`.
+
+use super::{angle_grid, deg_0_360, kin_fail, Context, Experiment, ExperimentResult, Stop};
+use crate::report::{animation_svg, Cell, Plot, Table};
+use linkage_sim::four_bar::{dead_centres, FourBar};
+use linkage_sim::Side;
+use std::f64::consts::TAU;
+
+fn xy(p: [f64; 2]) -> (f64, f64) {
+    (p[0], p[1])
+}
+
+/// Runs E1.
+pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
+    let model = ctx.model;
+    let cfg = &ctx.config.e1;
+    let fb = FourBar::from_model(model).map_err(|e| Stop::Skip(e.to_string()))?;
+    let mut out = ExperimentResult::new(Experiment::E1);
+
+    // Kinematics over one turn.
+    let mut table = Table::new(&[
+        "q_deg", "O1x", "O1y", "O2x", "O2y", "O3x", "O3y", "phi2", "phi4",
+    ]);
+    let mut poses = Vec::new();
+    for q_deg in angle_grid(cfg.step_deg) {
+        let q = q_deg.to_radians();
+        let pose = model.pose(q).map_err(|e| kin_fail(q, e))?;
+        let (o1, o2, o3) = (
+            pose.points[fb.crank_tip],
+            pose.points[fb.wrist],
+            pose.points[fb.footplate],
+        );
+        let (phi2, phi4) = fb.angles(&pose);
+        table.push_nums(&[q_deg, o1[0], o1[1], o2[0], o2[1], o3[0], o3[1], phi2, phi4]);
+        poses.push(pose);
+    }
+    let path = |i: usize| -> Vec<(f64, f64)> { poses.iter().map(|p| xy(p.points[i])).collect() };
+    let foot = path(fb.footplate);
+    let wrist = path(fb.wrist);
+    let range = |v: &[(f64, f64)], k: usize| {
+        let it = v.iter().map(|p| if k == 0 { p.0 } else { p.1 });
+        let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        hi - lo
+    };
+    out.metric(
+        "e1_footplate_stroke_x",
+        range(&foot, 0),
+        "m",
+        "horizontal extent of the footplate path (step length)",
+    );
+    out.metric(
+        "e1_footplate_stroke_y",
+        range(&foot, 1),
+        "m",
+        "vertical extent of the footplate path (step height)",
+    );
+    let rocker: Vec<f64> = poses.iter().map(|p| fb.angles(p).1).collect();
+    let (lo, hi) = rocker
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    out.metric(
+        "e1_rocker_swing",
+        (hi - lo).to_degrees(),
+        "deg",
+        "swing of the rocker over a crank turn",
+    );
+
+    // Dead centres.
+    let mut dc_table = Table::new(&["kind", "q_deg", "O2x", "O2y"]);
+    let mut dc_markers = Vec::new();
+    match dead_centres(model) {
+        Ok(dc) => {
+            for (kind, q) in [("extended", dc.extended), ("folded", dc.folded)] {
+                let pose = model.pose(q).map_err(|e| kin_fail(q, e))?;
+                let w = pose.points[fb.wrist];
+                let f = pose.points[fb.footplate];
+                dc_table.push(vec![
+                    Cell::from(kind),
+                    Cell::Num(deg_0_360(q)),
+                    Cell::Num(w[0]),
+                    Cell::Num(w[1]),
+                ]);
+                out.metric(
+                    &format!("e1_q_{kind}_dc"),
+                    deg_0_360(q),
+                    "deg",
+                    &format!("crank angle of the {kind} dead centre"),
+                );
+                dc_markers.push((kind, q, w, f));
+            }
+        }
+        Err(e) => out.notes.push(format!(
+            "no dead centres on this model ({e}); e1_dead_centres.csv is empty"
+        )),
+    }
+
+    // Inverse kinematics of one wrist point: both crank angles.
+    let q_ik = cfg.ik_q_deg.to_radians();
+    let target = model.pose(q_ik).map_err(|e| kin_fail(q_ik, e))?.points[fb.wrist];
+    let mut ik_table = Table::new(&[
+        "branch",
+        "q_deg",
+        "wrist_x",
+        "wrist_y",
+        "footplate_x",
+        "footplate_y",
+        "wrist_error_m",
+    ]);
+    let mut ik_markers = Vec::new();
+    match model.wrist_ik(target) {
+        Some(Ok(sols)) => {
+            let mut worst = 0.0f64;
+            for s in sols {
+                let pose = model.pose(s.q).map_err(|e| kin_fail(s.q, e))?;
+                let w = pose.points[fb.wrist];
+                let f = pose.points[fb.footplate];
+                let err = (w[0] - target[0]).hypot(w[1] - target[1]);
+                worst = worst.max(err);
+                let branch = match s.branch {
+                    Side::Left => "left",
+                    Side::Right => "right",
+                };
+                ik_table.push(vec![
+                    Cell::from(branch),
+                    Cell::Num(deg_0_360(s.q)),
+                    Cell::Num(target[0]),
+                    Cell::Num(target[1]),
+                    Cell::Num(f[0]),
+                    Cell::Num(f[1]),
+                    Cell::Num(err),
+                ]);
+                ik_markers.push((deg_0_360(s.q), f));
+            }
+            out.metric(
+                "e1_ik_max_err",
+                worst,
+                "m",
+                "wrist position error of both IK solutions (pose at the solution vs the target)",
+            );
+        }
+        Some(Err(e)) => out.notes.push(format!(
+            "wrist inverse kinematics failed for the wrist of q = {} deg: {e}",
+            cfg.ik_q_deg
+        )),
+        None => out
+            .notes
+            .push("the model has no wrist inverse kinematics; e1_ik.csv is empty".to_string()),
+    }
+
+    out.csv("e1_kinematics.csv", table);
+    out.csv("e1_dead_centres.csv", dc_table);
+    out.csv("e1_ik.csv", ik_table);
+
+    // Plots: the footplate path alone (the gait path), then the whole linkage.
+    let mech = model.mechanism();
+    let p0 = &poses[0];
+    let mut gait = Plot::new(
+        &format!(
+            "{}: footplate path (the gait path the patient feels)",
+            model.name()
+        ),
+        "x (m)",
+        "y (m)",
+    )
+    .series("footplate O3 over a crank turn", foot.clone())
+    .marker("q = 0", foot[0].0, foot[0].1)
+    .equal_aspect();
+    for (kind, q, _, f) in &dc_markers {
+        gait = gait.marker(
+            &format!("{kind} dead centre, q = {:.1} deg", deg_0_360(*q)),
+            f[0],
+            f[1],
+        );
+    }
+    for (q, f) in &ik_markers {
+        gait = gait.marker(&format!("IK solution q = {q:.1} deg"), f[0], f[1]);
+    }
+    let chain = [fb.crank_pivot, fb.crank_tip, fb.wrist, fb.rocker_pivot]
+        .iter()
+        .map(|&i| xy(p0.points[i]))
+        .collect();
+    let carrier = mech
+        .links
+        .iter()
+        .find(|l| l.points.contains(&fb.footplate))
+        .map(|l| l.points.iter().map(|&i| xy(p0.points[i])).collect())
+        .unwrap_or_default();
+    let mut overview = Plot::new(
+        &format!(
+            "{}: linkage at q = 0, wrist arc, crank circle",
+            model.name()
+        ),
+        "x (m)",
+        "y (m)",
+    )
+    .series("footplate path", foot.clone())
+    .series("wrist arc", wrist)
+    .series("crank circle", path(fb.crank_tip))
+    .series("O0-O1-O2-O4 at q = 0", chain)
+    .series("footplate link at q = 0", carrier)
+    .equal_aspect();
+    for (kind, _, w, _) in &dc_markers {
+        overview = overview.marker(&format!("{kind} DC"), w[0], w[1]);
+    }
+    out.plot("e1_footplate_path.svg", &[gait, overview])?;
+
+    let col = |name: &str| table_col(out.table("e1_kinematics.csv"), name);
+    let qd = col("q_deg");
+    let deg = |v: Vec<f64>| -> Vec<(f64, f64)> {
+        qd.iter()
+            .zip(v)
+            .map(|(&q, a)| (q, a.to_degrees()))
+            .collect()
+    };
+    let mut angles = Plot::new(
+        "E1: link angles over a crank turn (the rocker reverses at the dead centres)",
+        "crank angle q (deg)",
+        "angle (deg)",
+    )
+    .series("coupler angle phi2 (O1->O2)", deg(col("phi2")))
+    .series("direction O2->O4 phi4", deg(col("phi4")));
+    for (kind, q, _, _) in &dc_markers {
+        let pose = model.pose(*q).map_err(|e| kin_fail(*q, e))?;
+        angles = angles.marker(
+            &format!("{kind} dead centre"),
+            deg_0_360(*q),
+            fb.angles(&pose).1.to_degrees(),
+        );
+    }
+    out.plot("e1_joint_angles.svg", &[angles])?;
+
+    // Animation over one cycle (its period is the E7 cycle time), in the E7 sense of rotation.
+    let n = ctx.config.e1.animation_frames;
+    let sign = match ctx.config.e7.direction {
+        super::config::Rotation::Ccw => 1.0,
+        super::config::Rotation::Cw => -1.0,
+    };
+    let q0 = ctx.config.e7.q0_deg.to_radians();
+    let mut frames = Vec::with_capacity(n);
+    for k in 0..n {
+        let q = q0 + sign * TAU * k as f64 / n as f64;
+        frames.push(model.pose(q).map_err(|e| kin_fail(q, e))?);
+    }
+    let trace: Vec<[f64; 2]> = foot.iter().map(|&(x, y)| [x, y]).collect();
+    out.svg(
+        "e1_animation.svg",
+        animation_svg(&mech, &frames, ctx.config.e7.cycle_time, &trace),
+    );
+    Ok(out)
+}
+
+fn table_col(t: Option<&Table>, name: &str) -> Vec<f64> {
+    t.and_then(|t| t.column(name)).unwrap_or_default()
+}

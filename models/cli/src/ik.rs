@@ -1,0 +1,42 @@
+//! `linkage ik`: both crank angles that put the wrist at a point.
+
+use super::{parse_finite, CliError};
+use linkage_sim::{Model, Side};
+use std::io::Write;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Wrist x, metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
+    pub x: f64,
+    /// Wrist y, metres.
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
+    pub y: f64,
+}
+
+/// Writes `left,<q_deg>` and `right,<q_deg>` (crank angle in degrees, (-180, 180]).
+pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let mut solutions = model
+        .wrist_ik([args.x, args.y])
+        .ok_or_else(|| {
+            CliError::Usage(format!(
+                "model {} has no wrist inverse kinematics (no dyad joins its crank tip and a ground point)",
+                model.name()
+            ))
+        })?
+        .map_err(|e| CliError::Failed(e.to_string()))?;
+    solutions.sort_by_key(|s| match s.branch {
+        Side::Left => 0,
+        Side::Right => 1,
+    });
+    for s in solutions {
+        let branch = match s.branch {
+            Side::Left => "left",
+            Side::Right => "right",
+        };
+        write!(out, "{branch},")?;
+        super::table::write_number(out, s.q.to_degrees())?;
+        writeln!(out)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,170 @@
+//! `linkage table`: one CSV row per crank angle with the pose, the DH angles and the dynamics
+//! terms.
+
+use super::{parse_finite, CliError};
+use linkage_sim::{DhOffsets, FourBar, Model};
+use std::io::Write;
+
+/// The CSV header, in output order.
+pub const HEADER: &str =
+    "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4,theta2_dh_deg,theta4_dh_deg,d11,dd11,P,g,Jx,Jy";
+
+/// More rows than this is almost certainly a mistyped `--step`.
+pub const MAX_ROWS: u64 = 10_000_000;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// First crank angle, degrees.
+    #[arg(long, default_value_t = -180.0, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = parse_finite)]
+    pub from: f64,
+    /// Last crank angle, degrees (included when it falls on the grid `from + i * step`).
+    #[arg(long, default_value_t = 180.0, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = parse_finite)]
+    pub to: f64,
+    /// Crank angle increment, degrees (> 0).
+    #[arg(long, default_value_t = 5.0, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = parse_finite)]
+    pub step: f64,
+}
+
+/// The crank angles `from + i * step` (degrees) up to and including `to` when it is on the grid
+/// (to a relative tolerance of 1e-9 of a step).
+pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CliError> {
+    if !(from.is_finite() && to.is_finite() && step.is_finite()) {
+        return Err(CliError::Usage(
+            "--from, --to and --step must be finite".into(),
+        ));
+    }
+    if step <= 0.0 {
+        return Err(CliError::Usage(format!(
+            "--step must be positive, got {step}"
+        )));
+    }
+    if from > to {
+        return Err(CliError::Usage(format!(
+            "--from ({from}) must not be greater than --to ({to})"
+        )));
+    }
+    let intervals = ((to - from) / step + 1e-9).floor();
+    if intervals + 1.0 > MAX_ROWS as f64 {
+        return Err(CliError::Usage(format!(
+            "{} rows from {from} to {to} in steps of {step} is more than {MAX_ROWS}; use a larger --step",
+            intervals + 1.0
+        )));
+    }
+    let n = intervals as u64;
+    Ok((0..=n).map(|i| from + i as f64 * step).collect())
+}
+
+/// Writes `v` so that it reads back exactly: plain decimal, or scientific notation for very
+/// small or very large magnitudes (where plain decimal would be a long run of zeros).
+pub fn write_number(out: &mut dyn Write, v: f64) -> std::io::Result<()> {
+    let a = v.abs();
+    if a != 0.0 && !(1e-4..1e15).contains(&a) {
+        write!(out, "{v:e}")
+    } else {
+        write!(out, "{v}")
+    }
+}
+
+/// The four-bar roles of `model` and its DH offsets (from its pose at q = 0).
+pub fn geometry(model: &dyn Model) -> Result<(FourBar, DhOffsets), CliError> {
+    let four_bar = FourBar::from_model(model).map_err(|e| CliError::Failed(e.to_string()))?;
+    let offsets = four_bar.dh_offsets(model).map_err(|e| {
+        CliError::Failed(format!(
+            "cannot compute the DH offsets from the pose at q = 0: {e}"
+        ))
+    })?;
+    Ok((four_bar, offsets))
+}
+
+fn no_closure(q_deg: f64, e: linkage_sim::LinkageError) -> CliError {
+    CliError::Failed(format!("at q = {q_deg} deg: {e}"))
+}
+
+/// Writes the table of `model` for `args` to `out`.
+///
+/// Every angle is checked first, so a crank angle at which the loop cannot close fails the
+/// command (naming that angle) before any row is written.
+pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let qs = grid(args.from, args.to, args.step)?;
+    let (four_bar, offsets) = geometry(model)?;
+    for &q_deg in &qs {
+        model
+            .pose(q_deg.to_radians())
+            .map_err(|e| no_closure(q_deg, e))?;
+    }
+    writeln!(out, "{HEADER}")?;
+    for &q_deg in &qs {
+        let q = q_deg.to_radians();
+        let pose = model.pose(q).map_err(|e| no_closure(q_deg, e))?;
+        let terms = model.terms(q, 0.0).map_err(|e| no_closure(q_deg, e))?;
+        let o1 = pose.points[four_bar.crank_tip];
+        let o2 = pose.points[four_bar.wrist];
+        let o3 = pose.points[four_bar.footplate];
+        let (phi2, phi4) = four_bar.angles(&pose);
+        let [theta2, theta4] = four_bar.dh_angles_deg(&pose, &offsets);
+        let row = [
+            q_deg,
+            o1[0],
+            o1[1],
+            o2[0],
+            o2[1],
+            o3[0],
+            o3[1],
+            phi2,
+            phi4,
+            theta2,
+            theta4,
+            terms.d11,
+            terms.dd11,
+            terms.potential,
+            terms.g,
+            terms.jacobian[0],
+            terms.jacobian[1],
+        ];
+        let mut first = true;
+        for v in row {
+            if !first {
+                out.write_all(b",")?;
+            }
+            first = false;
+            write_number(out, v)?;
+        }
+        out.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_is_inclusive_and_exact() {
+        let g = grid(-180.0, 180.0, 5.0).unwrap();
+        assert_eq!(g.len(), 73);
+        assert_eq!(g[36], 0.0);
+        assert_eq!(*g.last().unwrap(), 180.0);
+        assert_eq!(grid(0.0, 1.0, 0.1).unwrap().len(), 11);
+        assert_eq!(grid(0.0, 1.05, 0.1).unwrap().len(), 11);
+        assert_eq!(grid(3.0, 3.0, 1.0).unwrap(), vec![3.0]);
+        assert!(grid(0.0, 1.0, 0.0).is_err());
+        assert!(grid(0.0, 1.0, -1.0).is_err());
+        assert!(grid(1.0, 0.0, 1.0).is_err());
+        assert!(grid(0.0, 360.0, 1e-9).is_err());
+    }
+
+    #[test]
+    fn gait_trainer_offsets_match_the_source() {
+        let (g, o) = geometry(&models::GaitTrainer).unwrap();
+        assert_eq!(g.name(g.crank_tip), "O1");
+        assert_eq!(g.name(g.wrist), "O2");
+        assert_eq!(g.name(g.rocker_pivot), "O4");
+        assert_eq!(g.name(g.footplate), "O3");
+        // The source gives 15.9233 and 113.3539 deg; the stated geometry gives slightly more.
+        assert!((o.offset2_deg - 15.9233).abs() < 0.01, "{}", o.offset2_deg);
+        assert!((o.offset4_deg - 113.3539).abs() < 0.01, "{}", o.offset4_deg);
+    }
+}

@@ -1,0 +1,226 @@
+//! Integration tests of the `linkage` command-line program.
+
+use std::process::{Command, Output};
+
+const HEADER: &str =
+    "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4,theta2_dh_deg,theta4_dh_deg,d11,dd11,P,g,Jx,Jy";
+
+fn linkage(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linkage"))
+        .args(args)
+        .output()
+        .expect("the linkage binary runs")
+}
+
+fn stdout(args: &[&str]) -> String {
+    let out = linkage(args);
+    assert!(
+        out.status.success(),
+        "linkage {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(args: &[&str]) -> String {
+    let out = linkage(args);
+    assert!(!out.status.success(), "linkage {args:?} should fail");
+    assert!(out.stdout.is_empty(), "no output on failure: {out:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!err.trim().is_empty(), "an error message on stderr");
+    err
+}
+
+/// The rows of a table as numbers, after checking the header.
+fn table(args: &[&str]) -> Vec<Vec<f64>> {
+    let text = stdout(args);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(HEADER));
+    lines
+        .map(|l| {
+            let row: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            assert_eq!(row.len(), 17, "{l}");
+            row
+        })
+        .collect()
+}
+
+fn col(name: &str) -> usize {
+    HEADER.split(',').position(|c| c == name).unwrap()
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[test]
+fn table_header_and_default_rows() {
+    let rows = table(&["table"]);
+    assert_eq!(rows.len(), 73);
+    assert_eq!(rows[0][0], -180.0);
+    assert_eq!(rows[72][0], 180.0);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], -180.0 + 5.0 * i as f64);
+        assert!(r.iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn table_at_zero() {
+    let rows = table(&["table", "--from", "0", "--to", "0"]);
+    assert_eq!(rows.len(), 1);
+    let r = &rows[0];
+    assert_eq!(r[col("q_deg")], 0.0);
+    assert_eq!(r[col("theta2_dh_deg")], 0.0);
+    assert_eq!(r[col("theta4_dh_deg")], 0.0);
+    assert!((r[col("O1x")] - 0.185).abs() < 1e-12);
+    assert!(r[col("O1y")].abs() < 1e-12);
+    // The wrist is below and right of the crank tip at q = 0.
+    assert!(r[col("O2x")] > r[col("O1x")] && r[col("O2y")] < r[col("O1y")]);
+    // The source's DH offsets: theta2 = phi2 - q + 15.9233 deg, theta4 = phi4 - phi2 - 113.3539.
+    let off2 = -r[col("phi2")].to_degrees();
+    let off4 = (r[col("phi4")] - r[col("phi2")]).to_degrees();
+    assert!((off2 - 15.9233).abs() < 0.01, "{off2}");
+    assert!((off4 - 113.3539).abs() < 0.01, "{off4}");
+}
+
+#[test]
+fn table_rows_close_the_loop() {
+    let o4 = [0.5475, 0.33];
+    for r in table(&["table", "--step", "2.5"]) {
+        let o1 = [r[col("O1x")], r[col("O1y")]];
+        let o2 = [r[col("O2x")], r[col("O2y")]];
+        let o3 = [r[col("O3x")], r[col("O3y")]];
+        assert!((dist(o1, [0.0, 0.0]) - 0.185).abs() < 1e-9, "{r:?}");
+        assert!((dist(o2, o1) - 0.438).abs() < 1e-9, "{r:?}");
+        assert!((dist(o2, o4) - 0.454).abs() < 1e-9, "{r:?}");
+        assert!((dist(o3, o2) - 0.176).abs() < 1e-9, "{r:?}");
+        // The declared branch: the wrist right of O1 -> O4.
+        let cross = (o4[0] - o1[0]) * (o2[1] - o1[1]) - (o4[1] - o1[1]) * (o2[0] - o1[0]);
+        assert!(cross < 0.0, "{r:?}");
+        let phi2 = r[col("phi2")];
+        let phi4 = r[col("phi4")];
+        assert!((phi2 - (o2[1] - o1[1]).atan2(o2[0] - o1[0])).abs() < 1e-12);
+        assert!((phi4 - (o4[1] - o2[1]).atan2(o4[0] - o2[0])).abs() < 1e-12);
+        for name in ["theta2_dh_deg", "theta4_dh_deg"] {
+            assert!(r[col(name)] > -180.0 && r[col(name)] <= 180.0, "{r:?}");
+        }
+    }
+}
+
+#[test]
+fn table_grid_options() {
+    let rows = table(&["table", "--from", "-10", "--to", "10", "--step", "0.1"]);
+    assert_eq!(rows.len(), 201);
+    assert!((rows[200][0] - 10.0).abs() < 1e-9);
+    // `to` off the grid is not included.
+    assert_eq!(table(&["table", "--from=0", "--to=7", "--step=3"]).len(), 3);
+    assert!(fails(&["table", "--step", "0"]).contains("step"));
+    assert!(fails(&["table", "--step", "-5"]).contains("step"));
+    assert!(fails(&["table", "--from", "10", "--to", "0"]).contains("from"));
+    assert!(fails(&["table", "--to", "nan"]).contains("finite"));
+    assert!(fails(&["table", "--from", "abc"]).contains("number"));
+}
+
+#[test]
+fn every_model_tabulates() {
+    for model in [
+        "gait-trainer",
+        "gait-trainer-parametric",
+        "crank-rocker",
+        "drag-link",
+    ] {
+        let rows = table(&["--model", model, "table", "--step", "10"]);
+        assert_eq!(rows.len(), 37, "{model}");
+        let zero = &rows[18];
+        assert_eq!(zero[0], 0.0);
+        assert_eq!(zero[col("theta2_dh_deg")], 0.0, "{model}");
+        assert_eq!(zero[col("theta4_dh_deg")], 0.0, "{model}");
+    }
+    // The parametric model with its defaults is the seed model.
+    let a = table(&["table", "--step", "15"]);
+    let b = table(&[
+        "table",
+        "--step",
+        "15",
+        "--model",
+        "gait-trainer-parametric",
+    ]);
+    for (ra, rb) in a.iter().zip(&b) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!((x - y).abs() < 1e-9 * (1.0 + x.abs()), "{ra:?} {rb:?}");
+        }
+    }
+}
+
+#[test]
+fn ik_round_trip() {
+    for r in table(&["table", "--step", "30"]) {
+        let (x, y) = (r[col("O2x")].to_string(), r[col("O2y")].to_string());
+        let text = stdout(&["ik", "--x", &x, "--y", &y]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert!(lines[0].starts_with("left,") && lines[1].starts_with("right,"));
+        let qs: Vec<f64> = lines
+            .iter()
+            .map(|l| l.split_once(',').unwrap().1.parse().unwrap())
+            .collect();
+        let hit = qs.iter().any(|q| {
+            let d = (q - r[0]).rem_euclid(360.0);
+            d.min(360.0 - d) < 1e-6
+        });
+        assert!(hit, "q = {} not among {qs:?}", r[0]);
+        assert!(qs.iter().all(|q| *q > -180.0 && *q <= 180.0));
+    }
+}
+
+#[test]
+fn ik_unreachable_fails() {
+    let err = fails(&["ik", "--x", "2", "--y", "0"]);
+    assert!(err.contains("O2"), "{err}");
+    let out = linkage(&["ik", "--x", "-1", "--y", "-1"]);
+    assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn unknown_model_lists_the_models() {
+    let err = fails(&["--model", "nope", "table"]);
+    for name in [
+        "gait-trainer",
+        "gait-trainer-parametric",
+        "crank-rocker",
+        "drag-link",
+    ] {
+        assert!(err.contains(name), "{err}");
+    }
+    assert!(err.contains("nope"));
+}
+
+#[test]
+fn models_lists_all_five() {
+    let text = stdout(&["models"]);
+    assert_eq!(text.lines().count(), 5, "{text}");
+    for (cli, name) in [
+        ("gait-trainer ", "GaitTrainer "),
+        ("gait-trainer-parametric", "GaitTrainerParametric"),
+        ("crank-rocker", "CrankRocker"),
+        ("drag-link", "DragLink"),
+        ("crank-disc", "CrankDisc"),
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(cli) && l.contains(name)),
+            "{text}"
+        );
+    }
+    assert!(text.contains("5 points") && text.contains("mul"));
+}
+
+#[test]
+fn source_prints_generated_code() {
+    let text = stdout(&["source"]);
+    assert!(text.contains("fn terms"));
+    assert!(text.contains("GaitTrainer"));
+    assert!(text.contains("transcendental"));
+    let other = stdout(&["source", "--model", "drag-link"]);
+    assert!(other.contains("fn terms") && other.contains("DragLink"));
+}

@@ -1,0 +1,780 @@
+//! The study (SPEC section 4) on the real `GaitTrainer`: the experiments' numbers, and the
+//! `linkage study` command's files, errors and exit codes.
+
+use linkage_sim::{
+    dead_centres, simulate, Constant, LogSample, Model, NoForce, SimConfig, ZeroTorque,
+};
+use linkage_study::report::{read_csv, Table};
+use linkage_study::{compute, Computed, Context, Experiment, StudyConfig};
+use models::GaitTrainer;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn study(experiments: &[Experiment], config: &StudyConfig) -> Computed {
+    compute(&GaitTrainer, config, experiments, false).expect("the study runs")
+}
+
+fn col(t: &Table, name: &str) -> Vec<f64> {
+    t.column(name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", t.columns))
+}
+
+/// A fresh directory under the system temp dir (removed first if left over).
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("linkage-study-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn linkage(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_linkage"))
+        .args(args)
+        .output()
+        .expect("the linkage binary runs")
+}
+
+/// Runs `linkage` expecting success; its stdout.
+fn linkage_ok(args: &[&str]) -> String {
+    let out = linkage(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `linkage --model MODEL study -q --out DIR`, expecting success; its stdout.
+fn quiet_study(model: &str, dir: &Path) -> String {
+    linkage_ok(&[
+        "--model",
+        model,
+        "study",
+        "-q",
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+}
+
+fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+// ---------------------------------------------------------------------------------------------
+// E2: the plan reaches the dead centre with finite rate and acceleration
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn e2_reaches_the_folded_dead_centre_with_finite_rate_and_acceleration() {
+    let c = study(&[Experiment::E2], &StudyConfig::default());
+    let t = c.table("e2_trajectory.csv").unwrap();
+    assert_eq!(
+        t.columns,
+        ["t", "x", "y", "xd", "yd", "xdd", "ydd", "q", "qd", "qdd"]
+    );
+    assert_eq!(t.len(), 1001, "1 s at 1 ms");
+    let (time, q, qd, qdd) = (col(t, "t"), col(t, "q"), col(t, "qd"), col(t, "qdd"));
+    assert_eq!(time[0], 0.0);
+    assert_eq!(time[1000], 1.0);
+    for r in &t.rows {
+        assert!(r.iter().all(|c| c.as_f64().is_finite()), "{r:?}");
+    }
+    // Starts at q = 0 at rest, ends exactly on the folded dead centre.
+    assert!(q[0].abs() < 1e-12 && qd[0].abs() < 1e-12);
+    let dc = dead_centres(&GaitTrainer).unwrap();
+    assert!(
+        (q[1000] - dc.folded).abs() < 1e-9,
+        "{} vs {}",
+        q[1000],
+        dc.folded
+    );
+    let (x, y) = (col(t, "x"), col(t, "y"));
+    // There the wrist is at |O2 - O0| = L2 - L1 and at rest.
+    assert!((x[1000].hypot(y[1000]) - (0.438 - 0.185)).abs() < 1e-9);
+    assert!(col(t, "xd")[1000].abs() < 1e-12 && col(t, "yd")[1000].abs() < 1e-12);
+    // The crank passes the dead centre with a finite, non-zero rate and a finite acceleration
+    // (4.56 rad/s and -3.6 rad/s^2 seen).
+    assert!(qd[1000] > 1.0 && qd[1000] < 20.0, "qd(T) = {}", qd[1000]);
+    assert!(qdd[1000].abs() < 100.0, "qdd(T) = {}", qdd[1000]);
+    // The rates are the analytic derivatives: central differences of the 1 ms samples agree.
+    // Truncation h^2 |q'''| / 6 with |q'''| < 1e3 rad/s^3 is below 2e-4 rad/s; the tolerances
+    // are 5e-4 rad/s and 5e-3 rad/s^2 (+ 1e-3 relative).
+    let h = 1e-3;
+    for k in 1..1000 {
+        let fd = (q[k + 1] - q[k - 1]) / (2.0 * h);
+        assert!(
+            (fd - qd[k]).abs() < 5e-4 + 1e-3 * qd[k].abs(),
+            "t = {}: qd {} vs {fd}",
+            time[k],
+            qd[k]
+        );
+        let fdd = (qd[k + 1] - qd[k - 1]) / (2.0 * h);
+        assert!(
+            (fdd - qdd[k]).abs() < 5e-3 + 1e-3 * qdd[k].abs(),
+            "t = {}: qdd {} vs {fdd}",
+            time[k],
+            qdd[k]
+        );
+    }
+    // No spikes: the acceleration changes by less than 1 rad/s^2 per millisecond everywhere,
+    // also over the last step into the dead centre.
+    for k in 0..1000 {
+        assert!((qdd[k + 1] - qdd[k]).abs() < 1.0, "jump at t = {}", time[k]);
+    }
+    assert_eq!(c.metric("e2_qd_end"), Some(qd[1000]));
+}
+
+#[test]
+fn a_quintic_e2_stops_short_of_the_dead_centre_at_rest() {
+    use linkage_study::config::WristProfile;
+    let mut cfg = StudyConfig::default();
+    cfg.e2.profile = WristProfile::Quintic;
+    cfg.e2.stop_short_deg = 2.0;
+    // 0.1 ms samples: near the end the quintic's |qdd| rises to its peak within ~20 ms.
+    cfg.e2.sample_rate_hz = 10_000.0;
+    let c = study(&[Experiment::E2, Experiment::E3], &cfg);
+    let t = c.table("e2_trajectory.csv").unwrap();
+    let n = 10_000;
+    assert_eq!(t.len(), n + 1);
+    let (q, qd, qdd) = (col(t, "q"), col(t, "qd"), col(t, "qdd"));
+    let dc = dead_centres(&GaitTrainer).unwrap();
+    assert!(q[0].abs() < 1e-12);
+    assert!(
+        (q[n] - (dc.folded - 2f64.to_radians())).abs() < 1e-9,
+        "{} vs {}",
+        q[n],
+        dc.folded
+    );
+    assert!((c.metric("e2_end_dc_gap").unwrap() - 2.0).abs() < 1e-9);
+    // At rest at both ends: wrist velocity and acceleration zero, and so the crank's.
+    for k in [0, n] {
+        for name in ["xd", "yd", "xdd", "ydd"] {
+            assert!(col(t, name)[k].abs() < 1e-12, "{name}[{k}]");
+        }
+        assert!(qd[k].abs() < 1e-12 && qdd[k].abs() < 1e-9, "k = {k}");
+    }
+    // Analytic rates: central differences of the samples agree. Truncation h^2 |q'''| / 6 and
+    // h^2 |q''''| / 6 with |q'''| up to ~1e4 rad/s^3 and |q''''| up to ~1e6 rad/s^4 in the
+    // last 20 ms: 2e-5 rad/s and 2e-3 rad/s^2; tolerances 1e-4 rad/s, 1e-2 rad/s^2 (+ 1e-3
+    // relative; the peak |qdd| is 73 rad/s^2).
+    let h = 1e-4;
+    let mut peak = 0.0f64;
+    for k in 1..n {
+        let fd = (q[k + 1] - q[k - 1]) / (2.0 * h);
+        assert!(
+            (fd - qd[k]).abs() < 1e-4 + 1e-3 * qd[k].abs(),
+            "k = {k}: {fd} vs {}",
+            qd[k]
+        );
+        let fdd = (qd[k + 1] - qd[k - 1]) / (2.0 * h);
+        assert!(
+            (fdd - qdd[k]).abs() < 1e-2 + 1e-3 * qdd[k].abs(),
+            "k = {k}: {fdd} vs {}",
+            qdd[k]
+        );
+        peak = peak.max(qdd[k].abs());
+    }
+    assert_eq!(c.metric("e2_peak_qdd"), Some(peak));
+    assert!(c
+        .notes()
+        .iter()
+        .any(|n| n.contains("quintic") && n.contains("2 deg short")));
+    // The cubic stopping as short also ends at rest, with a finite qdd(T).
+    cfg.e2.profile = WristProfile::Cubic;
+    let c = study(&[Experiment::E2], &cfg);
+    let t = c.table("e2_trajectory.csv").unwrap();
+    assert!(col(t, "qd")[n].abs() < 1e-12 && col(t, "qdd")[n].is_finite());
+    // A stop longer than the motion is a failure of the run, not a skip.
+    cfg.e2.stop_short_deg = 200.0;
+    let e = compute(&GaitTrainer, &cfg, &[Experiment::E2], false).unwrap_err();
+    assert!(e.to_string().contains("e2.stop_short_deg = 200"), "{e}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// E4, E5: tracking, and CTC reproducing the E3 torque
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn high_gain_pd_and_ctc_track_e2_while_low_gain_pd_does_not() {
+    let c = study(&[Experiment::E4, Experiment::E5], &StudyConfig::default());
+    let m = |n: &str| c.metric(n).unwrap_or_else(|| panic!("no metric {n}"));
+    // Stated errors (seen: low 0.064 rad, high 5.4e-4 rad, CTC 2.0e-4 rad, high PD with load
+    // 2.2e-3 rad, CTC with the unknown load 0.45 rad).
+    assert!(m("e4_high_max_err") < 1e-3, "{}", m("e4_high_max_err"));
+    assert!(m("e5_max_err") < 5e-4, "{}", m("e5_max_err"));
+    assert!(m("e4_low_max_err") > 0.03, "{}", m("e4_low_max_err"));
+    assert!(m("e4_low_max_err") > 50.0 * m("e4_high_max_err"));
+    assert!(m("e4_high_load_max_err") < 5e-3);
+    // CTC without load knowledge yields to the patient (compliant), PD does not.
+    assert!(m("e5_load_max_err") > 0.1 && m("e5_load_max_err") < 1.5);
+    assert!(m("e5_load_max_err") > 50.0 * m("e4_high_load_max_err"));
+    // The logs: t,q_ref,q,qd,tau at the controller rate over the 1 s plan.
+    for f in [
+        "e4_pd_low.csv",
+        "e4_pd_high.csv",
+        "e4_pd_high_load.csv",
+        "e5_ctc.csv",
+        "e5_ctc_load.csv",
+        "e5_ctc_mismatch.csv",
+    ] {
+        let t = c.table(f).unwrap();
+        assert_eq!(t.columns, ["t", "q_ref", "q", "qd", "tau"], "{f}");
+        assert_eq!(t.len(), 1001, "{f}");
+        let time = col(t, "t");
+        assert!((time[1] - 1e-3).abs() < 1e-15 && time[1000] == 1.0);
+        let err = col(t, "q_ref")
+            .iter()
+            .zip(col(t, "q"))
+            .map(|(r, q)| (r - q).abs())
+            .fold(0.0, f64::max);
+        let metric = match f {
+            "e4_pd_low.csv" => "e4_low_max_err",
+            "e4_pd_high.csv" => "e4_high_max_err",
+            "e4_pd_high_load.csv" => "e4_high_load_max_err",
+            "e5_ctc.csv" => "e5_max_err",
+            "e5_ctc_mismatch.csv" => "e5_mismatch_max_err",
+            _ => "e5_load_max_err",
+        };
+        assert_eq!(err, m(metric), "{f}");
+    }
+}
+
+#[test]
+fn ctc_with_a_perfect_model_and_no_load_applies_the_e3_required_torque() {
+    let max_dev = |rate: f64| {
+        let mut cfg = StudyConfig::default();
+        cfg.sim.rate_hz = rate;
+        let c = study(&[Experiment::E3, Experiment::E5], &cfg);
+        let e3 = c.table("e3_torque.csv").unwrap();
+        let e5 = c.table("e5_ctc.csv").unwrap();
+        let (t3, tau3) = (col(e3, "t"), col(e3, "tau_free"));
+        let (t5, tau5) = (col(e5, "t"), col(e5, "tau"));
+        // E3 is sampled at 1 kHz; the CTC log at the controller rate (a multiple of it).
+        let every = (rate / 1000.0).round() as usize;
+        let mut worst = 0.0f64;
+        for k in 0..t3.len() {
+            assert!((t5[k * every] - t3[k]).abs() < 1e-12);
+            worst = worst.max((tau5[k * every] - tau3[k]).abs());
+        }
+        // On the reference at t = 0 the law is the inverse dynamics exactly.
+        assert!((tau5[0] - tau3[0]).abs() < 1e-12);
+        let peak = tau3.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        (worst, peak)
+    };
+    // The only difference is the zero-order hold's lag, O(tau' dt): below 1 % of the peak at
+    // 1 kHz (0.46 % seen), and first order in the control period.
+    let (d1, peak) = max_dev(1000.0);
+    assert!(d1 < 0.01 * peak, "1 kHz: {d1} N m of {peak} N m");
+    let (d10, _) = max_dev(10_000.0);
+    let ratio = d1 / d10;
+    assert!(
+        ratio > 5.0 && ratio < 20.0,
+        "first order in dt: ratio {ratio}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The plant differs from the controllers' model; encoder feedback
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn a_foot_mass_adds_m_j_squared_to_the_plants_d11_only() {
+    let mut cfg = StudyConfig::default();
+    cfg.plant.foot_mass_kg = 1.5;
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    for q_deg in [0.0, 60.0, 176.6, 250.0, 348.9] {
+        let q = f64::to_radians(q_deg);
+        let model = ctx.model.terms(q, 0.0).unwrap();
+        let plant = ctx.plant().terms(q, 0.0).unwrap();
+        // The controllers' model is the unmodified GaitTrainer.
+        assert_eq!(model, GaitTrainer.terms(q, 0.0).unwrap());
+        let j = model.jacobian;
+        let want = 1.5 * (j[0] * j[0] + j[1] * j[1]);
+        let got = plant.d11 - model.d11;
+        assert!(want > 0.0);
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "q = {q_deg} deg: d11 grows by {got}, m |J|^2 = {want}"
+        );
+        // The foot's weight: g grows by m g0 J_y.
+        let dg = plant.g - model.g;
+        assert!((dg - 1.5 * 9.81 * j[1]).abs() <= 1e-9 * (1.0 + dg.abs()));
+    }
+    // Without a foot mass the plant is the model itself.
+    let cfg = StudyConfig::default();
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    assert_eq!(
+        ctx.plant().terms(1.0, 2.0).unwrap(),
+        GaitTrainer.terms(1.0, 2.0).unwrap()
+    );
+}
+
+#[test]
+fn ctc_tracks_worse_with_an_unknown_foot_but_within_its_disturbance_bound() {
+    let c = study(&[Experiment::E2, Experiment::E5], &StudyConfig::default());
+    let m = |n: &str| c.metric(n).unwrap_or_else(|| panic!("no metric {n}"));
+    let (perfect, mismatch) = (m("e5_max_err"), m("e5_mismatch_max_err"));
+    assert_eq!(m("e5_mismatch_foot_mass"), 1.5);
+    // Default plant and exact feedback: no settings rows.
+    assert_eq!(c.metric("plant_foot_mass"), None);
+    assert_eq!(c.metric("encoder_counts_per_rev"), None);
+
+    // Why it is larger: the 1.5 kg foot is 12 % of the 12.6 kg of links, adds 4 % to 40 % to
+    // d11 along the plan, and its weight m g0 J_y (up to 0.96 N m) is 4.9 % of the 300 N load
+    // that gives CTC 0.45 rad; CTC cancels none of it. Seen: 0.0221 rad against 2.0e-4 rad
+    // with the perfect model, so "larger" is asserted with a factor 20.
+    assert!(
+        mismatch > 20.0 * perfect,
+        "unknown foot {mismatch} rad vs perfect model {perfect} rad"
+    );
+    // Why it is bounded: with the plant d_p qdd + c_p qd + g_p = tau and the law on the model,
+    // the error e = q_ref - q obeys e'' + Kv e' + Kp e = w, w = (dd11 qdd + dc11 qd + dg) / d11
+    // (dd11, dc11, dg: plant minus model). Kp = 150, Kv = 70 give real poles (-2.2, -67.8),
+    // so the impulse response is non-negative with integral 1 / Kp, and from e(0) = e'(0) = 0
+    // |e| <= sup |w| / Kp. sup |w| / Kp along the reference is 0.041 rad (mostly the foot's
+    // weight); the slow pole (0.46 s) keeps the 1 s run at about half of it. The bound takes
+    // 1.2 x that (w is evaluated on the reference, not on the state 0.02 rad away) plus
+    // 1e-3 rad for the zero-order hold.
+    let mut cfg = StudyConfig::default();
+    cfg.plant.foot_mass_kg = 1.5;
+    let ctx = Context::new(&GaitTrainer, &cfg, false);
+    let e2 = c.table("e2_trajectory.csv").unwrap();
+    let (q, qd, qdd) = (col(e2, "q"), col(e2, "qd"), col(e2, "qdd"));
+    let mut sup_w = 0.0f64;
+    for k in 0..q.len() {
+        let a = ctx.model.terms(q[k], qd[k]).unwrap();
+        let p = ctx.plant().terms(q[k], qd[k]).unwrap();
+        let w = ((p.d11 - a.d11) * qdd[k] + (p.c11 - a.c11) * qd[k] + (p.g - a.g)) / a.d11;
+        sup_w = sup_w.max(w.abs());
+    }
+    let bound = 1.2 * sup_w / cfg.e5.kp + 1e-3;
+    assert!(bound > 0.03 && bound < 0.06, "bound {bound} rad");
+    assert!(mismatch < bound, "{mismatch} rad vs bound {bound} rad");
+
+    // The same foot as the plant's own (plant.foot_mass_kg) gives the main CTC run the same
+    // plant, hence exactly the same error, and the summary names the plant.
+    let c2 = study(&[Experiment::E5], &cfg);
+    assert_eq!(c2.metric("e5_max_err"), Some(mismatch));
+    assert_eq!(c2.metric("plant_foot_mass"), Some(1.5));
+    assert_eq!(c2.metric("encoder_counts_per_rev"), Some(0.0));
+    assert!(c2.notes().iter().any(|n| n.contains("1.5 kg foot")));
+    // 0 disables the mismatch run.
+    let mut off = StudyConfig::default();
+    off.e5.mismatch_foot_mass_kg = 0.0;
+    let c3 = study(&[Experiment::E5], &off);
+    assert!(c3.table("e5_ctc_mismatch.csv").is_none());
+    assert_eq!(c3.metric("e5_mismatch_max_err"), None);
+}
+
+#[test]
+fn high_gain_pd_tracks_e2_through_a_4096_count_encoder() {
+    let exact = study(&[Experiment::E4], &StudyConfig::default());
+    let mut cfg = StudyConfig::default();
+    cfg.sim.encoder_counts_per_rev = 4096;
+    let c = study(&[Experiment::E4], &cfg);
+    let m = |n: &str| c.metric(n).unwrap();
+    let err = m("e4_high_max_err");
+    // One count is 2 pi / 4096 = 1.53 mrad: the fed-back angle is off by up to half a count,
+    // and the backward-difference rate moves in steps of 1.53 rad/s, i.e. Kd x 1.53 = 307 N m
+    // torque pulses for one 1 ms period, each moving qd by under 2 rad/s (d11 >= 0.15 kg m^2)
+    // and q by under 1 mrad before Kp pulls it back. Seen: 1.9e-3 rad (1.2 counts; exact
+    // feedback 5.4e-4 rad). Bound 5e-3 rad (3.3 counts), still 10x below the low-gain PD.
+    assert!(err < 5e-3, "PD through the encoder: {err} rad");
+    assert!(err < 0.1 * m("e4_low_max_err"));
+    // The encoder is really in the loop: worse than exact feedback, and the rate steps show
+    // in the torque (seen 592 N m peak against 9.5 N m with exact feedback).
+    assert!(err > exact.metric("e4_high_max_err").unwrap());
+    assert!(m("e4_high_peak_tau") > 100.0, "{}", m("e4_high_peak_tau"));
+    assert_eq!(c.metric("encoder_counts_per_rev"), Some(4096.0));
+    assert_eq!(c.metric("plant_foot_mass"), Some(0.0));
+}
+
+// ---------------------------------------------------------------------------------------------
+// E6: stiffness
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn impedance_footplate_yields_by_f_over_k_along_its_path() {
+    // A steady 10 N push along the footplate's path tangent at q = 0 against K = 2e4 N/m must
+    // move the footplate by F/K = 0.5 mm. The path curves and its speed ratio |J| changes
+    // (d|J|/dq / |J| ~ 1.5 here), so the exact equilibrium differs from F/K by about
+    // 2 x 1.5 x dq ~ 1 % at dq = 3.6 mrad; tolerance 2 %.
+    let j = GaitTrainer.terms(0.0, 0.0).unwrap().jacobian;
+    let mut cfg = StudyConfig::default();
+    cfg.e6.q_deg = 0.0;
+    cfg.e6.force_n = 10.0;
+    cfg.e6.sweep_n = vec![];
+    cfg.e6.direction_deg = j[1].atan2(j[0]).to_degrees();
+    cfg.e6.impedance_k = 20_000.0;
+    cfg.e6.impedance_b = 600.0;
+    let c = study(&[Experiment::E6], &cfg);
+    let want = 10.0 / 20_000.0;
+    let got = c.metric("e6_impedance_deflection").unwrap();
+    assert!(
+        (got - want).abs() < 0.02 * want,
+        "{got} m vs F/K = {want} m"
+    );
+    let tangential = c.metric("e6_impedance_tangential").unwrap();
+    assert!((tangential - want).abs() < 0.02 * want);
+    assert!((c.metric("e6_impedance_expected").unwrap() - want).abs() < 1e-12);
+    // And exactly where the impedance law balances the force (settled to 1e-9 m).
+    let exact = c.metric("e6_impedance_static").unwrap();
+    assert!((got - exact).abs() < 1e-9, "{got} vs {exact}");
+}
+
+#[test]
+fn pd_is_stiff_and_ctc_compliant_under_a_steady_push() {
+    let c = study(&[Experiment::E6], &StudyConfig::default());
+    let t = c.table("e6_stiffness.csv").unwrap();
+    assert_eq!(t.columns, ["controller", "force_n", "deflection_m"]);
+    assert_eq!(t.len(), 15, "3 controllers x 5 forces");
+    let pd = c.metric("e6_pd_deflection").unwrap();
+    let ctc = c.metric("e6_ctc_deflection").unwrap();
+    // 100 N down at q = 0: PD about 0.03 mm, CTC about 20 mm.
+    assert!(pd < 1e-4, "PD {pd} m");
+    assert!(ctc > 5e-3 && ctc > 100.0 * pd, "CTC {ctc} m vs PD {pd} m");
+    // Every run settled where its law balances the force.
+    assert!(c.metric("e6_settle_max_diff").unwrap() < 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The simulator on the real model
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn the_simulator_conserves_energy_on_the_gait_trainer() {
+    // No torque, no force, no damping: kinetic + potential energy is constant. Released from
+    // rest at q = 0 it swings; started at 9 rad/s it turns through both dead centres.
+    // RK4 at h = 0.1 ms: local error ~ (w h)^5, far below the tolerance of 1e-8 J.
+    let energy = |s: &LogSample| {
+        let t = GaitTrainer.terms(s.q, s.qd).unwrap();
+        t.kinetic + t.potential
+    };
+    for qd0 in [0.0, 9.0] {
+        let cfg = SimConfig {
+            initial: Some((0.0, qd0)),
+            joint_damping: 0.0,
+            ..SimConfig::default()
+        };
+        let hold = Constant::new(0.0, 5.0).unwrap();
+        let log = simulate(&GaitTrainer, &mut ZeroTorque, &hold, &NoForce, &cfg).unwrap();
+        let e0 = energy(&log[0]);
+        let drift = log
+            .iter()
+            .map(|s| (energy(s) - e0).abs())
+            .fold(0.0, f64::max);
+        assert!(drift < 1e-8, "qd0 = {qd0}: drift {drift} J");
+        let fastest = log.iter().map(|s| s.qd.abs()).fold(0.0, f64::max);
+        assert!(fastest > 1.0, "it moves");
+        if qd0 > 0.0 {
+            let turned = log.last().unwrap().q - log[0].q;
+            assert!(turned > std::f64::consts::TAU, "full turns: {turned} rad");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command
+// ---------------------------------------------------------------------------------------------
+
+/// Every required file with its exact header.
+const FILES: [(&str, &str); 15] = [
+    (
+        "e1_kinematics.csv",
+        "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4",
+    ),
+    ("e1_dead_centres.csv", "kind,q_deg,O2x,O2y"),
+    ("e2_trajectory.csv", "t,x,y,xd,yd,xdd,ydd,q,qd,qdd"),
+    ("e3_torque.csv", "t,tau_free,tau_load"),
+    ("e4_pd_low.csv", "t,q_ref,q,qd,tau"),
+    ("e4_pd_high.csv", "t,q_ref,q,qd,tau"),
+    ("e4_pd_high_load.csv", "t,q_ref,q,qd,tau"),
+    ("e5_ctc.csv", "t,q_ref,q,qd,tau"),
+    ("e5_ctc_load.csv", "t,q_ref,q,qd,tau"),
+    ("e5_ctc_mismatch.csv", "t,q_ref,q,qd,tau"),
+    ("e6_stiffness.csv", "controller,force_n,deflection_m"),
+    ("e7_cycle.csv", "t,q,qd,qdd,tau_free,tau_load,power_load"),
+    ("e8_force_map.csv", "q_deg,tau_per_fx,tau_per_fy"),
+    ("summary.csv", "metric,value,unit"),
+    (
+        "e1_ik.csv",
+        "branch,q_deg,wrist_x,wrist_y,footplate_x,footplate_y,wrist_error_m",
+    ),
+];
+
+const METRICS: [&str; 11] = [
+    "e3_peak_tau_free",
+    "e3_peak_tau_load",
+    "e4_low_max_err",
+    "e4_high_max_err",
+    "e5_max_err",
+    "e5_load_max_err",
+    "e6_pd_deflection",
+    "e6_ctc_deflection",
+    "e7_peak_tau_load",
+    "e7_rms_tau_load",
+    "e7_peak_power_load",
+];
+
+#[test]
+fn the_study_command_writes_every_result() {
+    let dir = scratch("full");
+    let out = linkage(&["study", "--out", dir.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    // The summary table in the terminal, the wall time, progress lines on stderr.
+    assert!(
+        stdout.contains("e5_load_max_err") && stdout.contains("wall time"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("E6 stiffness simulations: 100%"),
+        "{stderr}"
+    );
+    for (file, header) in FILES {
+        let text =
+            std::fs::read_to_string(dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(text.lines().next(), Some(header), "{file}");
+    }
+    for svg in [
+        "e1_footplate_path.svg",
+        "e1_animation.svg",
+        "e2_trajectory.svg",
+        "e3_torque.svg",
+        "e4_pd.svg",
+        "e5_ctc.svg",
+        "e6_stiffness.svg",
+        "e7_cycle.svg",
+        "e8_force_map.svg",
+    ] {
+        let text = std::fs::read_to_string(dir.join(svg)).unwrap_or_else(|e| panic!("{svg}: {e}"));
+        assert!(
+            text.contains("<svg") && text.trim_end().ends_with("</svg>"),
+            "{svg}"
+        );
+    }
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    let summary = read_csv(&dir.join("summary.csv")).unwrap();
+    let names: Vec<String> = summary.rows.iter().map(|r| r[0].to_field()).collect();
+    for m in METRICS {
+        assert!(names.iter().any(|n| n == m), "summary.csv lacks {m}");
+        assert!(md.contains(m), "summary.md lacks {m}");
+    }
+    for r in &summary.rows {
+        assert!(r[1].as_f64().is_finite(), "{r:?}");
+    }
+    // Sizes: one turn at 1 deg, one cycle at 1 ms, both dead centres.
+    let rows = |f: &str| read_csv(&dir.join(f)).unwrap();
+    assert_eq!(rows("e1_kinematics.csv").len(), 361);
+    assert_eq!(rows("e8_force_map.csv").len(), 361);
+    assert_eq!(rows("e1_dead_centres.csv").len(), 2);
+    assert_eq!(rows("e1_ik.csv").len(), 2);
+    let cycle = rows("e7_cycle.csv");
+    assert_eq!(cycle.len(), 1801);
+    assert_eq!(*col(&cycle, "t").last().unwrap(), 1.8);
+    // No temporary files left behind.
+    let names: Vec<String> = listing(&dir).into_iter().map(|(n, _)| n).collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+
+    // A second run replaces the files in place.
+    linkage_ok(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
+    assert_eq!(listing(&dir).len(), names.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
+    let dir = scratch("alone");
+    let cfg = dir.with_extension("toml");
+    std::fs::write(&cfg, "[e7]\ncycle_time = 1.2\n[load]\nfy = -500.0\n").unwrap();
+    linkage_ok(&[
+        "study",
+        "E7",
+        "-q",
+        "--out",
+        dir.to_str().unwrap(),
+        "--config",
+        cfg.to_str().unwrap(),
+    ]);
+    let names: Vec<String> = listing(&dir).into_iter().map(|(n, _)| n).collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| n.starts_with("e7_") || n.starts_with("summary")),
+        "{names:?}"
+    );
+    assert!(names.contains(&"e7_cycle.csv".to_string()));
+    let cycle = read_csv(&dir.join("e7_cycle.csv")).unwrap();
+    assert_eq!(cycle.len(), 1201);
+    assert_eq!(*col(&cycle, "t").last().unwrap(), 1.2);
+    let qd = col(&cycle, "qd");
+    assert!((qd[0] - std::f64::consts::TAU / 1.2).abs() < 1e-12);
+    // power_load = tau_load * qd, and the load is the configured one: tau_load - tau_free =
+    // -J^T F = 500 Jy.
+    let (q, free, load, power) = (
+        col(&cycle, "q"),
+        col(&cycle, "tau_free"),
+        col(&cycle, "tau_load"),
+        col(&cycle, "power_load"),
+    );
+    for k in (0..cycle.len()).step_by(50) {
+        assert!((power[k] - load[k] * qd[k]).abs() < 1e-9);
+        let jy = GaitTrainer.terms(q[k], 0.0).unwrap().jacobian[1];
+        assert!((load[k] - free[k] - 500.0 * jy).abs() < 1e-9);
+    }
+    // --print-config shows the effective settings.
+    let text = linkage_ok(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
+    assert!(
+        text.contains("cycle_time = 1.2")
+            && text.contains("kp_high = 10000")
+            && text.contains("[plant]\nfoot_mass_kg = 0.0")
+            && text.contains("encoder_counts_per_rev = 0")
+            && text.contains("mismatch_foot_mass_kg = 1.5"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_file(&cfg).unwrap();
+}
+
+#[test]
+fn bad_settings_fail_clearly_and_touch_no_file() {
+    let base = scratch("bad");
+    std::fs::create_dir_all(&base).unwrap();
+    let existing = base.join("out");
+    std::fs::create_dir_all(&existing).unwrap();
+    std::fs::write(existing.join("e1_kinematics.csv"), "a good old result\n").unwrap();
+    let before = listing(&existing);
+    let fresh = base.join("fresh");
+    let file = base.join("not-a-dir");
+    std::fs::write(&file, "x").unwrap();
+
+    let toml = |name: &str, text: &str| {
+        let p = base.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let neg = toml("neg.toml", "[e4]\nkp_high = -5.0\n");
+    let zero = toml("zero.toml", "[sim]\nrate_hz = 0\n");
+    let subs = toml("subs.toml", "[sim]\nsubsteps = 0\n");
+    let typo = toml("typo.toml", "[e4]\nkp_hgh = 1.0\n");
+    let syntax = toml("syntax.toml", "[e4\nkp_high = 1\n");
+    let encoder = toml("encoder.toml", "[sim]\nencoder_counts_per_rev = 3\n");
+    let foot = toml("foot.toml", "[plant]\nfoot_mass_kg = -1.5\n");
+    let quintic = toml("quintic.toml", "[e2]\nprofile = \"quintic\"\n");
+    let short = toml(
+        "short.toml",
+        "[e2]\nprofile = \"quintic\"\nstop_short_deg = 1e-5\n",
+    );
+    let missing = base.join("missing.toml").to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (vec!["--config".into(), neg], vec!["e4.kp_high", "-5"]),
+        (vec!["--config".into(), zero], vec!["sim.rate_hz", "0"]),
+        (vec!["--config".into(), subs], vec!["sim.substeps"]),
+        (vec!["--config".into(), typo], vec!["kp_hgh"]),
+        (vec!["--config".into(), syntax], vec!["syntax.toml"]),
+        (
+            vec!["--config".into(), encoder],
+            vec!["sim.encoder_counts_per_rev", "= 3", "at least 16"],
+        ),
+        (
+            vec!["--config".into(), foot],
+            vec!["plant.foot_mass_kg", "-1.5"],
+        ),
+        (
+            vec!["--config".into(), quintic],
+            vec![
+                "e2.profile = quintic",
+                "crank acceleration is unbounded",
+                "profile = \"cubic\"",
+                "e2.stop_short_deg > 0",
+            ],
+        ),
+        (
+            vec!["--config".into(), short],
+            vec!["e2.stop_short_deg", "at least 0.001"],
+        ),
+        (vec!["--config".into(), missing], vec!["missing.toml"]),
+        (
+            vec!["--model".into(), "nope".into()],
+            vec!["unknown model", "gait-trainer"],
+        ),
+        (vec!["e9".into()], vec!["unknown experiment", "e1", "e8"]),
+        (
+            vec!["e1".into(), "x".into()],
+            vec!["unknown experiment `x`"],
+        ),
+    ];
+    for (extra, want) in &cases {
+        for out_dir in [&existing, &fresh] {
+            let mut args = vec!["study".to_string(), "--out".into()];
+            args.push(out_dir.to_str().unwrap().into());
+            args.extend(extra.iter().cloned());
+            let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+            let out = linkage(&argv);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(!out.status.success(), "{argv:?} should fail");
+            assert_eq!(out.status.code(), Some(2), "{argv:?}: {err}");
+            assert!(out.stdout.is_empty(), "{argv:?}");
+            for w in want {
+                assert!(err.contains(w), "{argv:?}: `{w}` not in {err}");
+            }
+            assert_eq!(listing(&existing), before, "{argv:?} touched the output");
+            assert!(!fresh.exists(), "{argv:?} created the output directory");
+        }
+    }
+    // An output path that is a file, or below a file.
+    for bad in [file.clone(), file.join("sub")] {
+        let out = linkage(&["study", "e1", "--out", bad.to_str().unwrap()]);
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.to_lowercase().contains("not a directory"), "{err}");
+    }
+    assert_eq!(std::fs::read(&file).unwrap(), b"x");
+    std::fs::remove_dir_all(&base).unwrap();
+}
+
+#[test]
+fn other_models_run_and_skip_what_they_cannot_do() {
+    let dir = scratch("drag");
+    let stdout = quiet_study("drag-link", &dir);
+    assert!(stdout.contains("E2 (planned motion) skipped"), "{stdout}");
+    assert!(dir.join("e1_kinematics.csv").exists() && dir.join("e8_force_map.csv").exists());
+    assert!(!dir.join("e2_trajectory.csv").exists());
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(md.contains("skipped"), "{md}");
+    // Asking only for what cannot run is an error, and writes nothing.
+    let none = scratch("drag-e2");
+    let out = linkage(&[
+        "--model",
+        "drag-link",
+        "study",
+        "e2",
+        "e3",
+        "--out",
+        none.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("none of the requested experiments"));
+    assert!(!none.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    // The crank-rocker runs everything; its light links make the high-gain PD unstable at
+    // 1 kHz, which the study reports (infinite error, a note) instead of failing.
+    let dir = scratch("crank-rocker");
+    let stdout = quiet_study("crank-rocker", &dir);
+    assert!(stdout.contains("unstable"), "{stdout}");
+    assert!(dir.join("e5_ctc.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

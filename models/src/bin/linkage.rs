@@ -1,5 +1,0 @@
-//! The `linkage` command-line program; see [`models::cli`].
-
-fn main() -> std::process::ExitCode {
-    models::cli::main()
-}
