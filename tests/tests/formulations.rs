@@ -7,7 +7,7 @@
 
 use linkage_runtime::Linkage;
 use linkage_sim::inverse_dynamics;
-use models::{CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
+use models::{CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -61,6 +61,11 @@ proptest! {
     #[test]
     fn drag_link_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
         if let Err(e) = agree(&DragLink, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    }
+
+    #[test]
+    fn crank_disc_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
+        if let Err(e) = agree(&CrankDisc, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
     }
 
     #[test]
@@ -143,6 +148,12 @@ fn free_gait_trainer_conserves_energy_for_ten_seconds() {
 #[test]
 fn free_drag_link_conserves_energy_for_ten_seconds() {
     let (drift, e0) = free_run(&DragLink, 0.3, 6.0, 5e-4, 10.0);
+    assert!(drift < 1e-6, "energy drift {drift} J from {e0} J");
+}
+
+#[test]
+fn free_crank_disc_conserves_energy_for_ten_seconds() {
+    let (drift, e0) = free_run(&CrankDisc, 0.3, 6.0, 5e-4, 10.0);
     assert!(drift < 1e-6, "energy drift {drift} J from {e0} J");
 }
 

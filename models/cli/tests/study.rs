@@ -778,3 +778,46 @@ fn other_models_run_and_skip_what_they_cannot_do() {
     assert!(dir.join("e5_ctc.csv").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A model without a wrist (its dyad hangs on a rigid point of the crank) runs what needs no
+/// wrist and no four-bar view (E6-E8) and skips the rest, each with its reason.
+#[test]
+fn model_without_a_wrist_runs_what_it_can() {
+    let out = scratch("crank-disc");
+    let run = linkage(&[
+        "--model",
+        "crank-disc",
+        "study",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for e in ["E1", "E2", "E3", "E4", "E5"] {
+        assert!(
+            text.contains(&format!("{e} (")),
+            "{e} not reported as skipped: {text}"
+        );
+    }
+    assert!(text.contains("has no wrist"), "{text}");
+    for file in [
+        "e6_stiffness.csv",
+        "e7_cycle.csv",
+        "e8_force_map.csv",
+        "summary.csv",
+    ] {
+        assert!(out.join(file).exists(), "{file} missing");
+    }
+    assert!(!out.join("e2_trajectory.csv").exists());
+    let summary = read_csv(&out.join("summary.csv")).unwrap();
+    assert!(summary.rows.len() > 5, "{:?}", summary.rows);
+    let _ = std::fs::remove_dir_all(&out);
+}
