@@ -106,3 +106,37 @@ mod tests {
         assert!((r.eps - 0.3 / (1.09_f64).sqrt()).abs() < 1e-15);
     }
 }
+
+/// The float functions themselves, whichever implementation backs them (std, or `libm` under
+/// `cargo test -p linkage-runtime --no-default-features`), against values of the functions
+/// (sin, cos, atan2 at 0.3 and (1, 2), sqrt 2) to 17 digits.
+#[cfg(test)]
+mod float_functions {
+    use super::Real;
+
+    const SIN_03: f64 = 0.295_520_206_661_339_6;
+    const COS_03: f64 = 0.955_336_489_125_606_0;
+    const ATAN2_1_2: f64 = 0.463_647_609_000_806_1;
+    const SQRT_2: f64 = core::f64::consts::SQRT_2;
+
+    #[test]
+    fn f64_functions_are_the_real_ones() {
+        let (s, c) = Real::sin_cos(0.3_f64);
+        // One rounding each (correctly rounded or within 1 ulp).
+        assert!(
+            (s - SIN_03).abs() < 1e-16 && (c - COS_03).abs() < 2e-16,
+            "{s} {c}"
+        );
+        assert!((Real::atan2(1.0_f64, 2.0) - ATAN2_1_2).abs() < 1e-16);
+        assert!((Real::sqrt(2.0_f64) - SQRT_2).abs() < 3e-16);
+    }
+
+    #[test]
+    fn f32_functions_are_the_real_ones() {
+        let (s, c) = Real::sin_cos(0.3_f32);
+        // f32 has a 24-bit mantissa: within 1 ulp (6e-8 relative).
+        assert!((s as f64 - SIN_03).abs() < 6e-8 && (c as f64 - COS_03).abs() < 6e-8);
+        assert!((Real::atan2(1.0_f32, 2.0) as f64 - ATAN2_1_2).abs() < 6e-8);
+        assert!((Real::sqrt(2.0_f32) as f64 - SQRT_2).abs() < 2e-7);
+    }
+}

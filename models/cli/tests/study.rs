@@ -284,6 +284,39 @@ fn ctc_with_a_perfect_model_and_no_load_applies_the_e3_required_torque() {
     );
 }
 
+/// E3 and E8 cross-check the generated (Lagrange) torque against the Newton-Euler formulation
+/// and report the largest difference in the summary; here it is held to account. Both are exact
+/// formulations in f64 (round-off ~1e-13 of the torque, see `tests/tests/formulations.rs`), so
+/// 1e-9 of the peak leaves four orders of margin; a modelling error is O(1) of it.
+#[test]
+fn e3_and_e8_agree_with_newton_euler() {
+    let c = study(&[Experiment::E3, Experiment::E8], &StudyConfig::default());
+    let m = |n: &str| c.metric(n).unwrap_or_else(|| panic!("no metric {n}"));
+    // No state was skipped by the cross-check (a skipped state would not count in the max).
+    let notes = c.notes();
+    assert!(
+        !notes.iter().any(|n| n.contains("Newton-Euler")),
+        "{notes:?}"
+    );
+    let peak3 = m("e3_peak_tau_free").max(m("e3_peak_tau_load"));
+    assert!(peak3 > 1.0, "E3 peak {peak3} N m");
+    let d3 = m("e3_ne_max_diff");
+    assert!(
+        d3 < 1e-9 * peak3,
+        "E3: {d3} N m off Newton-Euler, peak {peak3} N m"
+    );
+    // E8 is torque per newton of footplate force (N m/N); its peak is the largest |J|.
+    let peak8 = m("e8_peak_tau_per_fx")
+        .abs()
+        .max(m("e8_peak_tau_per_fy").abs());
+    assert!(peak8 > 0.01, "E8 peak {peak8} N m/N");
+    let d8 = m("e8_ne_max_diff");
+    assert!(
+        d8 < 1e-9 * peak8,
+        "E8: {d8} N m/N off Newton-Euler, peak {peak8} N m/N"
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // The plant differs from the controllers' model; encoder feedback
 // ---------------------------------------------------------------------------------------------

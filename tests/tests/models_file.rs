@@ -1,0 +1,974 @@
+//! The models file's meaning, read by hand.
+//!
+//! `formulations.rs` compares the generated Lagrange terms with the numeric Newton-Euler
+//! formulation, but both read the `Mechanism` that the generator lowered from the models file:
+//! a bug in that lowering (a unit factor, the sign of an offset, where `mid` is) is invisible to
+//! them. Here every number is written out literally, in SI, as read from the text of
+//! `models/src/lib.rs` by a person, and compared with what the generator produced: the
+//! mechanism, the poses, the potential energy and d11, the dead centres, and the hand-written
+//! gait trainer of the runtime's unit-test fixtures.
+//!
+//! Points are listed in the file's order, which is already a construction order (every point
+//! refers only to earlier ones), and links in the order the file creates them: the crank, then
+//! for a dyad `P = circle(A, ..) & circle(B, ..)` the link `A-P` and then `B-P`.
+
+use linkage_runtime::{LinkDef, Linkage, MassElement, Mechanism, PointDef, PointKind, Side};
+use linkage_sim::{dead_centres, Model, PoseView};
+use models::{CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric};
+use std::f64::consts::{PI, TAU};
+
+/// The runtime's hand-written unit-test fixtures (`gait_trainer()`, `FourBarModel`).
+use linkage_sim::test_models;
+
+/// Tolerance on every number of a mechanism, absolute in SI units. The generator derives them
+/// from the file's numbers through a handful of operations (a unit factor, a sin/cos, a sum):
+/// round-off ~1e-16 on values of at most ~10 (kg, m, kg m^2), so 1e-12 leaves four orders of
+/// margin while any meaning error (a unit, a sign, a fraction) is >= 1e-5.
+const MECH_TOL: f64 = 1e-12;
+
+/// Tolerance on positions (m) and angles (rad) of a pose: the generated closed-form kinematics
+/// runs through a few dozen operations and one sqrt on values below 1 m, round-off ~1e-15.
+const POSE_TOL: f64 = 1e-12;
+
+fn deg(d: f64) -> f64 {
+    d.to_radians()
+}
+
+/// `a` folded into (-pi, pi], written here rather than taken from the runtime.
+fn wrap(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(TAU) - PI;
+    if r <= -PI {
+        r + TAU
+    } else {
+        r
+    }
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn norm(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+/// Direction of the vector `v`, rad.
+fn dir(v: [f64; 2]) -> f64 {
+    v[1].atan2(v[0])
+}
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    norm(sub(a, b))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The models, written out by hand
+// ---------------------------------------------------------------------------------------------
+
+/// Where the centre of mass of a mass element is, as the body line says, in the world: on its
+/// segment `from -> to` (as named in the file).
+#[derive(Clone, Copy, Debug)]
+enum ComText {
+    /// `com at P`.
+    At(&'static str),
+    /// `com at mid` of the segment.
+    Mid(&'static str, &'static str),
+    /// `com (along, across)`: from `from`, `along` the unit vector `from -> to` and `across` it
+    /// (the unit vector turned +90 deg), metres.
+    Offset(&'static str, &'static str, f64, f64),
+}
+
+/// A model as read from the text: its mechanism in SI with every number a literal, and each
+/// mass element's centre of mass as the body line states it.
+struct Hand {
+    mech: Mechanism,
+    /// Parallel to the mass elements of `mech` (links in order, then their masses).
+    coms: Vec<ComText>,
+}
+
+fn ground(name: &'static str, at: [f64; 2]) -> PointDef {
+    PointDef {
+        name,
+        kind: PointKind::Ground { at },
+    }
+}
+fn crank(name: &'static str, pivot: usize, length: f64) -> PointDef {
+    PointDef {
+        name,
+        kind: PointKind::Crank { pivot, length },
+    }
+}
+fn dyad(
+    name: &'static str,
+    (a, length_a): (usize, f64),
+    (b, length_b): (usize, f64),
+    side: Side,
+) -> PointDef {
+    PointDef {
+        name,
+        kind: PointKind::Dyad {
+            a,
+            length_a,
+            b,
+            length_b,
+            side,
+        },
+    }
+}
+/// `rigid NAME = from FROM, distance at angle from LINE.0 -> LINE.1`, on link `link`.
+fn rigid(
+    name: &'static str,
+    link: usize,
+    from: usize,
+    distance: f64,
+    angle: f64,
+    line: (usize, usize),
+) -> PointDef {
+    PointDef {
+        name,
+        kind: PointKind::Rigid {
+            link,
+            from,
+            distance,
+            angle,
+            line,
+        },
+    }
+}
+fn link(
+    name: &'static str,
+    points: &[usize],
+    local: &[[f64; 2]],
+    masses: &[(f64, [f64; 2], f64)],
+    driven: bool,
+) -> LinkDef {
+    LinkDef {
+        name,
+        points: points.to_vec(),
+        local: local.to_vec(),
+        masses: masses
+            .iter()
+            .map(|&(mass, com, inertia)| MassElement { mass, com, inertia })
+            .collect(),
+        driven,
+    }
+}
+
+/// `GaitTrainer` (and `GaitTrainerParametric`, whose defaults are the same numbers): mm, deg,
+/// kg, kg m^2. Points O0, O4, O1, O2, O3 (indices 0-4).
+fn gait_trainer_by_hand(name: &'static str) -> Hand {
+    Hand {
+        mech: Mechanism {
+            name,
+            points: vec![
+                ground("O0", [0.0, 0.0]),
+                // (547.5, 330) mm.
+                ground("O4", [0.5475, 0.330]),
+                // about O0, 185 mm.
+                crank("O1", 0, 0.185),
+                // circle(O1, 438) & circle(O4, 454), right of O1 -> O4.
+                dyad("O2", (2, 0.438), (1, 0.454), Side::Right),
+                // from O2, 176 at -54 from O1 -> O2: on the coupler O1-O2 (link 1).
+                rigid("O3", 1, 3, 0.176, deg(-54.0), (2, 3)),
+            ],
+            links: vec![
+                // body crank on O0-O1: 7.7 kg, com at O0 (the frame origin), 0.1318 kg m^2.
+                link(
+                    "crank",
+                    &[0, 2],
+                    &[[0.0, 0.0], [0.185, 0.0]],
+                    &[(7.7, [0.0, 0.0], 0.1318)],
+                    true,
+                ),
+                // Frame O1 -> O2. O3 is 176 mm from O2 at -54 deg from O1 -> O2, i.e. along
+                // the frame's x axis turned by -54 deg:
+                //   O3 = (438 + 176 cos 54, -176 sin 54) mm = (541.4502044, -142.3869910) mm.
+                // body coupler on O1-O2: 1.7 kg, com at mid = (219, 0) mm, 0.0275 kg m^2.
+                // body coupler on O2-O3: 0.8 kg, com at mid of O2-O3, a segment that is NOT the
+                // frame axis: (O2 + O3) / 2 = (438 + 88 cos 54, -88 sin 54) mm
+                //   = (489.7251022, -71.1934955) mm; 0.00223 kg m^2.
+                link(
+                    "coupler",
+                    &[2, 3, 4],
+                    &[
+                        [0.0, 0.0],
+                        [0.438, 0.0],
+                        [0.541_450_204_403_475_2, -0.142_386_991_009_990_75],
+                    ],
+                    &[
+                        (1.7, [0.219, 0.0], 0.0275),
+                        (
+                            0.8,
+                            [0.489_725_102_201_737_65, -0.071_193_495_504_995_37],
+                            0.00223,
+                        ),
+                    ],
+                    false,
+                ),
+                // Frame O4 -> O2 (the rocker's circle is about O4, length 454 mm).
+                // body rocker on O4-O2: 2.4 kg, com at mid = (227, 0) mm, 0.04172 kg m^2.
+                link(
+                    "rocker",
+                    &[1, 3],
+                    &[[0.0, 0.0], [0.454, 0.0]],
+                    &[(2.4, [0.227, 0.0], 0.04172)],
+                    false,
+                ),
+            ],
+            footplate: 4,
+            gravity: 9.81,
+        },
+        coms: vec![
+            ComText::At("O0"),
+            ComText::Mid("O1", "O2"),
+            ComText::Mid("O2", "O3"),
+            ComText::Mid("O4", "O2"),
+        ],
+    }
+}
+
+/// `GaitTrainerParametric` with its defaults: the `com (along, across)` lines name the same
+/// points as `GaitTrainer`'s `mid`/`at O0` (c1 = (0, 0) is O0; c2_along = 219 = 438 / 2;
+/// c3_along = 88 = 176 / 2; c4_along = 227 = 454 / 2), so the hand numbers are the same, but the
+/// world centres of mass are read as offsets.
+fn gait_trainer_parametric_by_hand() -> Hand {
+    Hand {
+        coms: vec![
+            ComText::Offset("O0", "O1", 0.0, 0.0),
+            ComText::Offset("O1", "O2", 0.219, 0.0),
+            ComText::Offset("O2", "O3", 0.088, 0.0),
+            ComText::Offset("O4", "O2", 0.227, 0.0),
+        ],
+        ..gait_trainer_by_hand("GaitTrainerParametric")
+    }
+}
+
+/// `CrankRocker`: mm, deg, kg, kg mm^2 (1 kg mm^2 = 1e-6 kg m^2). Points A, D, B, C, P.
+fn crank_rocker_by_hand() -> Hand {
+    Hand {
+        mech: Mechanism {
+            name: "CrankRocker",
+            points: vec![
+                ground("A", [0.050, -0.020]),
+                ground("D", [0.450, -0.020]),
+                crank("B", 0, 0.100),
+                // circle(B, 350) & circle(D, 300), left of B -> D.
+                dyad("C", (2, 0.350), (1, 0.300), Side::Left),
+                // from B, 250 at 30 from B -> C: on the coupler B-C (link 1).
+                rigid("P", 1, 2, 0.250, deg(30.0), (2, 3)),
+            ],
+            links: vec![
+                // body crank on A-B (the frame axis): 1.2 kg, com (40, 5) mm, 1500 kg mm^2.
+                link(
+                    "crank",
+                    &[0, 2],
+                    &[[0.0, 0.0], [0.100, 0.0]],
+                    &[(1.2, [0.040, 0.005], 0.0015)],
+                    true,
+                ),
+                // Frame B -> C. P = from B, 250 mm at 30 deg from B -> C:
+                //   (250 cos 30, 250 sin 30) mm = (216.5063509, 125) mm.
+                // body coupler on B-C (the frame axis): 2.0 kg, com (160, 35) mm, 25000 kg mm^2.
+                link(
+                    "coupler",
+                    &[2, 3, 4],
+                    &[[0.0, 0.0], [0.350, 0.0], [0.216_506_350_946_109_68, 0.125]],
+                    &[(2.0, [0.160, 0.035], 0.025)],
+                    false,
+                ),
+                // Frame D -> C. body rocker on D-C (the frame axis): 1.5 kg, com (140, -10) mm,
+                // 12000 kg mm^2.
+                link(
+                    "rocker",
+                    &[1, 3],
+                    &[[0.0, 0.0], [0.300, 0.0]],
+                    &[(1.5, [0.140, -0.010], 0.012)],
+                    false,
+                ),
+            ],
+            footplate: 4,
+            gravity: 9.81,
+        },
+        coms: vec![
+            ComText::Offset("A", "B", 0.040, 0.005),
+            ComText::Offset("B", "C", 0.160, 0.035),
+            ComText::Offset("D", "C", 0.140, -0.010),
+        ],
+    }
+}
+
+/// `DragLink`: mm, deg, kg, kg m^2. Points O0, O4, O1, O2, O3.
+fn drag_link_by_hand() -> Hand {
+    Hand {
+        mech: Mechanism {
+            name: "DragLink",
+            points: vec![
+                ground("O0", [0.0, 0.0]),
+                ground("O4", [0.100, 0.0]),
+                crank("O1", 0, 0.250),
+                // circle(O1, 300) & circle(O4, 320), left of O1 -> O4.
+                dyad("O2", (2, 0.300), (1, 0.320), Side::Left),
+                // from O1, 150 at 20 from O1 -> O2: on the coupler O1-O2 (link 1).
+                rigid("O3", 1, 2, 0.150, deg(20.0), (2, 3)),
+            ],
+            links: vec![
+                // body crank on O0-O1: 3.0 kg, com at mid = (125, 0) mm, 0.02 kg m^2.
+                link(
+                    "crank",
+                    &[0, 2],
+                    &[[0.0, 0.0], [0.250, 0.0]],
+                    &[(3.0, [0.125, 0.0], 0.02)],
+                    true,
+                ),
+                // Frame O1 -> O2. O3 = from O1, 150 mm at 20 deg from O1 -> O2:
+                //   (150 cos 20, 150 sin 20) mm = (140.9538931, 51.3030215) mm.
+                // body coupler on O1-O2: 2.5 kg, com at mid = (150, 0) mm, 0.02 kg m^2.
+                link(
+                    "coupler",
+                    &[2, 3, 4],
+                    &[
+                        [0.0, 0.0],
+                        [0.300, 0.0],
+                        [0.140_953_893_117_886_25, 0.051_303_021_498_850_306],
+                    ],
+                    &[(2.5, [0.150, 0.0], 0.02)],
+                    false,
+                ),
+                // Frame O4 -> O2. body follower on O4-O2: 2.8 kg, com (150, 10) mm, 0.025 kg m^2.
+                link(
+                    "follower",
+                    &[1, 3],
+                    &[[0.0, 0.0], [0.320, 0.0]],
+                    &[(2.8, [0.150, 0.010], 0.025)],
+                    false,
+                ),
+            ],
+            footplate: 4,
+            gravity: 9.81,
+        },
+        coms: vec![
+            ComText::Mid("O0", "O1"),
+            ComText::Mid("O1", "O2"),
+            ComText::Offset("O4", "O2", 0.150, 0.010),
+        ],
+    }
+}
+
+/// Every model of the file, the generated one with its hand reading.
+fn all_by_hand() -> Vec<(Box<dyn Model>, Hand)> {
+    vec![
+        (Box::new(GaitTrainer), gait_trainer_by_hand("GaitTrainer")),
+        (
+            Box::new(GaitTrainerParametric::default()),
+            gait_trainer_parametric_by_hand(),
+        ),
+        (Box::new(CrankRocker), crank_rocker_by_hand()),
+        (Box::new(DragLink), drag_link_by_hand()),
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// Comparing mechanisms
+// ---------------------------------------------------------------------------------------------
+
+fn close(what: &str, got: f64, want: f64, tol: f64, errs: &mut Vec<String>) {
+    // Written so that a NaN fails.
+    let within = (got - want).abs() <= tol;
+    if !within {
+        errs.push(format!("{what}: got {got:?}, want {want:?}"));
+    }
+}
+
+fn close2(what: &str, got: [f64; 2], want: [f64; 2], tol: f64, errs: &mut Vec<String>) {
+    close(&format!("{what}.x"), got[0], want[0], tol, errs);
+    close(&format!("{what}.y"), got[1], want[1], tol, errs);
+}
+
+/// Every difference between two mechanisms whose points may come in different orders (matched
+/// by name) and whose links are matched by name, numbers to `tol`.
+fn mechanism_differences(got: &Mechanism, want: &Mechanism, tol: f64) -> Vec<String> {
+    let mut e = Vec::new();
+    let gname = |i: usize| got.points[i].name;
+    let wname = |i: usize| want.points[i].name;
+    let mut gnames: Vec<_> = got.points.iter().map(|p| p.name).collect();
+    let mut wnames: Vec<_> = want.points.iter().map(|p| p.name).collect();
+    gnames.sort_unstable();
+    wnames.sort_unstable();
+    if gnames != wnames {
+        return vec![format!("points {gnames:?}, want {wnames:?}")];
+    }
+    let glinks: Vec<_> = got.links.iter().map(|l| l.name).collect();
+    let wlinks: Vec<_> = want.links.iter().map(|l| l.name).collect();
+    let mut gl_sorted = glinks.clone();
+    let mut wl_sorted = wlinks.clone();
+    gl_sorted.sort_unstable();
+    wl_sorted.sort_unstable();
+    if gl_sorted != wl_sorted {
+        return vec![format!("links {glinks:?}, want {wlinks:?}")];
+    }
+    let glink = |name: &str| glinks.iter().position(|n| *n == name).unwrap();
+    for wp in &want.points {
+        let gi = got.point_index(wp.name).unwrap();
+        let gp = &got.points[gi];
+        let n = wp.name;
+        match (&gp.kind, &wp.kind) {
+            (PointKind::Ground { at: g }, PointKind::Ground { at: w }) => {
+                close2(&format!("{n} ground"), *g, *w, tol, &mut e)
+            }
+            (
+                PointKind::Crank {
+                    pivot: gp,
+                    length: gl,
+                },
+                PointKind::Crank {
+                    pivot: wp,
+                    length: wl,
+                },
+            ) => {
+                if gname(*gp) != wname(*wp) {
+                    e.push(format!(
+                        "{n} crank pivot {} want {}",
+                        gname(*gp),
+                        wname(*wp)
+                    ));
+                }
+                close(&format!("{n} crank length"), *gl, *wl, tol, &mut e);
+            }
+            (
+                PointKind::Dyad {
+                    a: ga,
+                    length_a: gla,
+                    b: gb,
+                    length_b: glb,
+                    side: gs,
+                },
+                PointKind::Dyad {
+                    a: wa,
+                    length_a: wla,
+                    b: wb,
+                    length_b: wlb,
+                    side: ws,
+                },
+            ) => {
+                if (gname(*ga), gname(*gb), gs) != (wname(*wa), wname(*wb), ws) {
+                    e.push(format!(
+                        "{n} dyad ({}, {}, {gs:?}) want ({}, {}, {ws:?})",
+                        gname(*ga),
+                        gname(*gb),
+                        wname(*wa),
+                        wname(*wb)
+                    ));
+                }
+                close(&format!("{n} length_a"), *gla, *wla, tol, &mut e);
+                close(&format!("{n} length_b"), *glb, *wlb, tol, &mut e);
+            }
+            (
+                PointKind::Rigid {
+                    link: gk,
+                    from: gf,
+                    distance: gd,
+                    angle: ga,
+                    line: gl,
+                },
+                PointKind::Rigid {
+                    link: wk,
+                    from: wf,
+                    distance: wd,
+                    angle: wa,
+                    line: wl,
+                },
+            ) => {
+                if got.links[*gk].name != want.links[*wk].name {
+                    e.push(format!(
+                        "{n} rigid on {} want {}",
+                        got.links[*gk].name, want.links[*wk].name
+                    ));
+                }
+                let names = |l: &(usize, usize), name: &dyn Fn(usize) -> &'static str| {
+                    (name(l.0), name(l.1))
+                };
+                if gname(*gf) != wname(*wf) || names(gl, &gname) != names(wl, &wname) {
+                    e.push(format!(
+                        "{n} from {} along {:?}, want from {} along {:?}",
+                        gname(*gf),
+                        names(gl, &gname),
+                        wname(*wf),
+                        names(wl, &wname)
+                    ));
+                }
+                close(&format!("{n} distance"), *gd, *wd, tol, &mut e);
+                close(&format!("{n} angle"), *ga, *wa, tol, &mut e);
+            }
+            (g, w) => e.push(format!("{n}: {g:?}, want {w:?}")),
+        }
+    }
+    for wl in &want.links {
+        let gl = &got.links[glink(wl.name)];
+        let l = wl.name;
+        let gpts: Vec<_> = gl.points.iter().map(|&i| gname(i)).collect();
+        let wpts: Vec<_> = wl.points.iter().map(|&i| wname(i)).collect();
+        if gpts != wpts || gl.driven != wl.driven {
+            e.push(format!(
+                "link {l}: points {gpts:?} driven {}, want {wpts:?} driven {}",
+                gl.driven, wl.driven
+            ));
+            continue;
+        }
+        for (k, (g, w)) in gl.local.iter().zip(&wl.local).enumerate() {
+            close2(&format!("link {l} local {}", wpts[k]), *g, *w, tol, &mut e);
+        }
+        if gl.masses.len() != wl.masses.len() {
+            e.push(format!(
+                "link {l}: {} mass elements, want {}",
+                gl.masses.len(),
+                wl.masses.len()
+            ));
+            continue;
+        }
+        for (k, (g, w)) in gl.masses.iter().zip(&wl.masses).enumerate() {
+            close(&format!("link {l} mass {k}"), g.mass, w.mass, tol, &mut e);
+            close2(&format!("link {l} com {k}"), g.com, w.com, tol, &mut e);
+            close(
+                &format!("link {l} inertia {k}"),
+                g.inertia,
+                w.inertia,
+                tol,
+                &mut e,
+            );
+        }
+    }
+    if gname(got.footplate) != wname(want.footplate) {
+        e.push(format!(
+            "footplate {} want {}",
+            gname(got.footplate),
+            wname(want.footplate)
+        ));
+    }
+    close("gravity", got.gravity, want.gravity, tol, &mut e);
+    e
+}
+
+#[test]
+fn every_mechanism_is_the_models_file_read_by_hand() {
+    for (model, hand) in all_by_hand() {
+        let got = model.mechanism();
+        assert_eq!(got.name, hand.mech.name);
+        // The order too: the file's order is a construction order, and links come in the
+        // order the file creates them.
+        let names = |m: &Mechanism| m.points.iter().map(|p| p.name).collect::<Vec<_>>();
+        let links = |m: &Mechanism| m.links.iter().map(|l| l.name).collect::<Vec<_>>();
+        assert_eq!(names(&got), names(&hand.mech), "{}", got.name);
+        assert_eq!(links(&got), links(&hand.mech), "{}", got.name);
+        let diffs = mechanism_differences(&got, &hand.mech, MECH_TOL);
+        assert!(diffs.is_empty(), "{}:\n  {}", got.name, diffs.join("\n  "));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Poses, energies: the generated code against the text
+// ---------------------------------------------------------------------------------------------
+
+fn point(pose: &impl PoseView<f64>, name: &str) -> [f64; 2] {
+    pose.point(name)
+        .unwrap_or_else(|| panic!("no point {name}"))
+}
+
+/// The world position of a centre of mass as the body line states it, from the pose's points.
+fn com_from_text(pose: &impl PoseView<f64>, c: ComText) -> [f64; 2] {
+    match c {
+        ComText::At(p) => point(pose, p),
+        ComText::Mid(a, b) => {
+            let (a, b) = (point(pose, a), point(pose, b));
+            [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+        }
+        ComText::Offset(a, b, along, across) => {
+            let (a, b) = (point(pose, a), point(pose, b));
+            let d = sub(b, a);
+            let u = [d[0] / norm(d), d[1] / norm(d)];
+            [
+                a[0] + along * u[0] - across * u[1],
+                a[1] + along * u[1] + across * u[0],
+            ]
+        }
+    }
+}
+
+/// Crank angles over a full turn, off the round numbers.
+fn turn() -> impl Iterator<Item = f64> {
+    (0..72).map(|k| -PI + 0.013 + k as f64 * TAU / 72.0)
+}
+
+/// A `rigid` line of the file: (model, from, distance m, angle deg, line from, line to, point).
+type RigidLine<'a> = (&'a dyn Model, &'a str, f64, f64, &'a str, &'a str, &'a str);
+
+/// The rigid points' meaning: `O3 = from O2, 176 at -54 from O1 -> O2` and its analogues, from
+/// the pose alone: the angle between the arm and its reference line, and the arm's length.
+#[test]
+fn rigid_points_sit_at_the_angle_and_distance_the_file_gives() {
+    let cases: [RigidLine; 4] = [
+        (&GaitTrainer, "O2", 0.176, -54.0, "O1", "O2", "O3"),
+        (
+            &GaitTrainerParametric::default(),
+            "O2",
+            0.176,
+            -54.0,
+            "O1",
+            "O2",
+            "O3",
+        ),
+        (&CrankRocker, "B", 0.250, 30.0, "B", "C", "P"),
+        (&DragLink, "O1", 0.150, 20.0, "O1", "O2", "O3"),
+    ];
+    for (m, from, d, a, l0, l1, p) in cases {
+        for q in turn() {
+            let pose = m.pose(q).unwrap();
+            let (pf, pp) = (point(&pose, from), point(&pose, p));
+            let arm = dir(sub(pp, pf));
+            let line = dir(sub(point(&pose, l1), point(&pose, l0)));
+            let err = wrap(arm - line - deg(a));
+            assert!(
+                err.abs() < POSE_TOL,
+                "{}: angle({p} - {from}) - angle({l1} - {l0}) is {} deg, want {a} at q = {q}",
+                m.name(),
+                wrap(arm - line).to_degrees()
+            );
+            assert!(
+                (dist(pp, pf) - d).abs() < POSE_TOL,
+                "{} at q = {q}",
+                m.name()
+            );
+        }
+    }
+}
+
+/// Every point of every pose where the file's construction puts it: grounds where declared,
+/// the crank tip at its length, the dyad point at both lengths on the declared side, and every
+/// centre of mass where its body line says, in the world.
+#[test]
+fn poses_follow_the_constructions_and_body_lines_of_the_file() {
+    for (model, hand) in all_by_hand() {
+        let mech = &hand.mech;
+        let name = mech.name;
+        for q in turn() {
+            let pose = model.pose(q).unwrap();
+            let at = |i: usize| point(&pose, mech.points[i].name);
+            for (i, p) in mech.points.iter().enumerate() {
+                let here = at(i);
+                match p.kind {
+                    PointKind::Ground { at: g } => {
+                        assert!(dist(here, g) < POSE_TOL, "{name} {} at q = {q}", p.name)
+                    }
+                    PointKind::Crank { pivot, length } => {
+                        let o = at(pivot);
+                        let want = [o[0] + length * q.cos(), o[1] + length * q.sin()];
+                        assert!(dist(here, want) < POSE_TOL, "{name} {} q = {q}", p.name);
+                    }
+                    PointKind::Dyad {
+                        a,
+                        length_a,
+                        b,
+                        length_b,
+                        side,
+                    } => {
+                        assert!((dist(here, at(a)) - length_a).abs() < POSE_TOL);
+                        assert!((dist(here, at(b)) - length_b).abs() < POSE_TOL);
+                        let c = cross(sub(at(b), at(a)), sub(here, at(a)));
+                        let want = match side {
+                            Side::Left => 1.0,
+                            Side::Right => -1.0,
+                        };
+                        assert_eq!(c.signum(), want, "{name} {} side at q = {q}", p.name);
+                    }
+                    PointKind::Rigid { .. } => {} // the test above
+                }
+            }
+            assert_eq!(pose.coms.len(), hand.coms.len(), "{name}");
+            for (k, (&got, &text)) in pose.coms.iter().zip(&hand.coms).enumerate() {
+                let want = com_from_text(&pose, text);
+                assert!(
+                    dist(got, want) < POSE_TOL,
+                    "{name}: centre of mass {k} ({text:?}) at {got:?}, the file says {want:?} (q = {q})"
+                );
+            }
+        }
+    }
+}
+
+/// The generated potential energy and d11 against the hand masses and inertias, with the
+/// centres of mass placed as the body lines say (from the pose's points) and each body's angle
+/// the direction of its link's first two points.
+#[test]
+fn potential_and_d11_follow_the_hand_masses_and_inertias() {
+    for (model, hand) in all_by_hand() {
+        let mech = &hand.mech;
+        let name = mech.name;
+        // (mass, inertia, com text, link's first two points) per mass element.
+        let elements: Vec<(f64, f64, ComText, &str, &str)> = mech
+            .links
+            .iter()
+            .flat_map(|l| {
+                let (p0, p1) = (mech.points[l.points[0]].name, mech.points[l.points[1]].name);
+                l.masses.iter().map(move |m| (m.mass, m.inertia, p0, p1))
+            })
+            .zip(&hand.coms)
+            .map(|((m, i, p0, p1), &c)| (m, i, c, p0, p1))
+            .collect();
+        let coms = |q: f64| {
+            let pose = model.pose(q).unwrap();
+            elements
+                .iter()
+                .map(|&(_, _, c, p0, p1)| {
+                    let phi = dir(sub(point(&pose, p1), point(&pose, p0)));
+                    (com_from_text(&pose, c), phi)
+                })
+                .collect::<Vec<_>>()
+        };
+        for q in turn() {
+            let t = model.terms(q, 0.0).unwrap();
+            let now = coms(q);
+            let p: f64 = elements
+                .iter()
+                .zip(&now)
+                .map(|(e, (c, _))| e.0 * 9.81 * c[1])
+                .sum();
+            let p_scale: f64 = elements
+                .iter()
+                .zip(&now)
+                .map(|(e, (c, _))| (e.0 * 9.81 * c[1]).abs())
+                .sum();
+            // A sum of a few products: round-off ~1e-15 of its terms' size.
+            assert!(
+                (t.potential - p).abs() <= 1e-12 * p_scale,
+                "{name}: P = {} generated, {p} by hand at q = {q}",
+                t.potential
+            );
+            // d11 = sum m |dp/dq|^2 + I (dphi/dq)^2, velocities by central differences with
+            // h = 1e-5: truncation O(h^2) ~ 1e-10 and round-off ~1e-16 / h ~ 1e-11, relative
+            // to d11; 1e-7 leaves three orders of margin and a wrong mass or inertia moves
+            // d11 by far more (the smallest element, 0.00223 kg m^2, is ~1 % of it).
+            let h = 1e-5;
+            let (a, b) = (coms(q - h), coms(q + h));
+            let d11: f64 = elements
+                .iter()
+                .zip(a.iter().zip(&b))
+                .map(|(e, ((ca, pa), (cb, pb)))| {
+                    let v = [(cb[0] - ca[0]) / (2.0 * h), (cb[1] - ca[1]) / (2.0 * h)];
+                    let w = wrap(pb - pa) / (2.0 * h);
+                    e.0 * (v[0] * v[0] + v[1] * v[1]) + e.1 * w * w
+                })
+                .sum();
+            assert!(
+                (t.d11 - d11).abs() <= 1e-7 * d11,
+                "{name}: d11 = {} generated, {d11} by hand at q = {q}",
+                t.d11
+            );
+        }
+    }
+}
+
+/// The two intersections of circle(c1, r1) and circle(c2, r2): the one left of c1 -> c2
+/// first.
+fn circles(c1: [f64; 2], r1: f64, c2: [f64; 2], r2: f64) -> [[f64; 2]; 2] {
+    let d = dist(c2, c1);
+    let e = [(c2[0] - c1[0]) / d, (c2[1] - c1[1]) / d];
+    // Along c1 -> c2 from c1, by the law of cosines; across it, by Pythagoras.
+    let along = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+    let h = (r1 * r1 - along * along).sqrt();
+    let base = [c1[0] + along * e[0], c1[1] + along * e[1]];
+    [
+        [base[0] - h * e[1], base[1] + h * e[0]],
+        [base[0] + h * e[1], base[1] - h * e[0]],
+    ]
+}
+
+/// SPEC section 2 at q = 0, by hand: O1 = (185, 0) mm, O2 on circle(O1, 438) and
+/// circle(O4, 454) right of O1 -> O4, O3 = O2 + 176 mm along O1 -> O2 turned by -54 deg.
+#[test]
+fn the_gait_trainer_footplate_at_q_0_is_the_hand_construction() {
+    let o1 = [0.185, 0.0];
+    let o4 = [0.5475, 0.330];
+    let o2 = circles(o1, 0.438, o4, 0.454)[1]; // the right one
+    assert!(cross(sub(o4, o1), sub(o2, o1)) < 0.0);
+    // SPEC: at q = 0 the wrist is below and right of the crank tip.
+    assert!(o2[0] > o1[0] && o2[1] < 0.0, "{o2:?}");
+    let u = [(o2[0] - o1[0]) / 0.438, (o2[1] - o1[1]) / 0.438];
+    let (s, c) = (-54f64).to_radians().sin_cos();
+    let arm = [u[0] * c - u[1] * s, u[0] * s + u[1] * c];
+    let o3 = [o2[0] + 0.176 * arm[0], o2[1] + 0.176 * arm[1]];
+    for m in [
+        &GaitTrainer as &dyn Model,
+        &GaitTrainerParametric::default(),
+    ] {
+        let pose = m.pose(0.0).unwrap();
+        let foot = m.terms(0.0, 0.0).unwrap().footplate;
+        for (what, got, want) in [
+            ("O1", point(&pose, "O1"), o1),
+            ("O2", point(&pose, "O2"), o2),
+            ("O3", point(&pose, "O3"), o3),
+            ("footplate", foot, o3),
+        ] {
+            assert!(
+                dist(got, want) < POSE_TOL,
+                "{}: {what} at {got:?}, by hand {want:?}",
+                m.name()
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dead centres in closed form
+// ---------------------------------------------------------------------------------------------
+
+/// The four-bar numbers of a hand model: crank axis, rocker pivot, L1, L2, L4 and the wrist's
+/// side of the directed line crank tip -> rocker pivot (every model of the file names the
+/// crank tip's circle first).
+fn four_bar_of(hand: &Hand) -> ([f64; 2], [f64; 2], f64, f64, f64, Side) {
+    let m = &hand.mech;
+    let wrist = m
+        .points
+        .iter()
+        .find_map(|p| match p.kind {
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                side,
+            } => Some((a, length_a, b, length_b, side)),
+            _ => None,
+        })
+        .unwrap();
+    let (tip, l2, pivot4, l4, side) = wrist;
+    let PointKind::Crank { pivot, length: l1 } = m.points[tip].kind else {
+        panic!("the first circle is about the crank tip")
+    };
+    let ground = |i: usize| match m.points[i].kind {
+        PointKind::Ground { at } => at,
+        _ => panic!("not a ground point"),
+    };
+    (ground(pivot), ground(pivot4), l1, l2, l4, side)
+}
+
+/// Closed form: at a dead centre the wrist O2 is at r = L2 + L1 (extended) or L2 - L1 (folded)
+/// from the crank axis O0 and at L4 from O4. With d = |O4 - O0|, the law of cosines gives the
+/// angle alpha at O0 between O0 -> O4 and O0 -> O2: cos alpha = (r^2 + d^2 - L4^2) / (2 r d).
+/// With the crank tip on the line O0-O2, cross(O4 - O1, O2 - O1) has the sign of
+/// cross(O4 - O0, O2 - O0) = r d sin(+-alpha), so the left branch is +alpha and the right one
+/// -alpha. The crank points at O2 when extended and away from it when folded. `None` where the
+/// triangle does not exist (|cos alpha| > 1).
+fn dead_centre_by_hand(hand: &Hand, extended: bool) -> Option<f64> {
+    let (o0, o4, l1, l2, l4, side) = four_bar_of(hand);
+    let r = if extended { l2 + l1 } else { l2 - l1 };
+    let d = dist(o4, o0);
+    let cos_alpha = (r * r + d * d - l4 * l4) / (2.0 * r * d);
+    if cos_alpha.abs() > 1.0 {
+        return None;
+    }
+    let alpha = cos_alpha.acos();
+    let sign = match side {
+        Side::Left => 1.0,
+        Side::Right => -1.0,
+    };
+    let to_wrist = dir(sub(o4, o0)) + sign * alpha;
+    Some(wrap(if extended { to_wrist } else { to_wrist + PI }))
+}
+
+#[test]
+fn dead_centres_are_the_law_of_cosines() {
+    for (model, hand) in all_by_hand() {
+        let name = hand.mech.name;
+        let ext = dead_centre_by_hand(&hand, true);
+        let fold = dead_centre_by_hand(&hand, false);
+        match (ext, fold, dead_centres(model.as_ref())) {
+            (Some(e), Some(f), Ok(dc)) => {
+                // Both closed forms in f64 (an acos near its well-conditioned middle, an
+                // atan2): ~1e-15 rad; 1e-9 rad is the brief's tolerance.
+                for (what, want, got) in [("extended", e, dc.extended), ("folded", f, dc.folded)] {
+                    assert!(
+                        wrap(got - want).abs() < 1e-9,
+                        "{name} {what}: {got} rad, by hand {want} rad"
+                    );
+                }
+            }
+            // The drag link's crank and coupler are never collinear: |O0O4| = 100 mm is less
+            // than both | (L1 + L2) - L4 | = 230 mm and | (L2 - L1) - L4 | = 270 mm.
+            (None, None, Err(_)) => assert_eq!(name, "DragLink"),
+            (e, f, got) => panic!("{name}: by hand {e:?} {f:?}, runtime {got:?}"),
+        }
+    }
+    // The SPEC's gait trainer numbers (fixture comment: folded near 176.6 deg, extended near
+    // -11.5 deg) are what the closed form gives from the hand reading, a check of the closed
+    // form itself.
+    let gt = gait_trainer_by_hand("GaitTrainer");
+    let fold = dead_centre_by_hand(&gt, false).unwrap().to_degrees();
+    let ext = dead_centre_by_hand(&gt, true).unwrap().to_degrees();
+    assert!(
+        (fold - 176.6).abs() < 0.2 && (ext + 11.5).abs() < 0.5,
+        "{fold} {ext}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The runtime's hand-written gait trainer fixture against the generated one
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn the_runtimes_hand_written_gait_trainer_is_the_generated_one() {
+    let fixture = test_models::gait_trainer();
+    let generated = Linkage::mechanism(&GaitTrainer);
+    let links = |m: &Mechanism| m.links.iter().map(|l| l.name).collect::<Vec<_>>();
+    assert_eq!(links(&generated), links(&fixture));
+    let diffs = mechanism_differences(&generated, &fixture, MECH_TOL);
+    assert!(diffs.is_empty(), "{}", diffs.join("\n"));
+    // The fixture as a model: same mechanism (bar its name) and the same terms and pose.
+    let model = test_models::FourBarModel::default();
+    let diffs = mechanism_differences(&generated, &Model::mechanism(&model), MECH_TOL);
+    assert!(diffs.is_empty(), "{}", diffs.join("\n"));
+    // Terms: the fixture works on dual numbers, the generated code on symbolic derivatives;
+    // both are a few hundred f64 operations on values of order 1-100, round-off ~1e-14
+    // relative. 1e-12 relative to max(1, |value|).
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
+    for k in 0..200 {
+        let q = -PI + 0.0071 + k as f64 * TAU / 200.0;
+        let qd = 3.0 * (k as f64 * 0.37).sin();
+        let (g, f): (linkage_runtime::Terms<f64>, linkage_runtime::Terms<f64>) = (
+            Linkage::terms(&GaitTrainer, q, qd).unwrap(),
+            Model::terms(&model, q, qd).unwrap(),
+        );
+        let fields = [
+            ("d11", g.d11, f.d11),
+            ("dd11", g.dd11, f.dd11),
+            ("c11", g.c11, f.c11),
+            ("g", g.g, f.g),
+            ("P", g.potential, f.potential),
+            ("T", g.kinetic, f.kinetic),
+            ("foot x", g.footplate[0], f.footplate[0]),
+            ("foot y", g.footplate[1], f.footplate[1]),
+            ("J x", g.jacobian[0], f.jacobian[0]),
+            ("J y", g.jacobian[1], f.jacobian[1]),
+            ("dJ x", g.jacobian_dq[0], f.jacobian_dq[0]),
+            ("dJ y", g.jacobian_dq[1], f.jacobian_dq[1]),
+        ];
+        for (what, a, b) in fields {
+            assert!(near(a, b), "{what} at q = {q}: generated {a}, fixture {b}");
+        }
+        let (gp, fp) = (
+            Linkage::pose(&GaitTrainer, q).unwrap(),
+            Model::pose(&model, q).unwrap(),
+        );
+        for name in ["O0", "O1", "O2", "O3", "O4"] {
+            let (a, b) = (point(&gp, name), point(&fp, name));
+            assert!(dist(a, b) < POSE_TOL, "{name} at q = {q}: {a:?} vs {b:?}");
+        }
+        // Both list link angles crank, coupler, rocker and centres of mass crank, coupler bar,
+        // footplate arm, rocker (the mechanism check above fixed the link order).
+        for (a, b) in gp.link_angles.iter().zip(&fp.link_angles) {
+            assert!(wrap(a - b).abs() < POSE_TOL, "angle at q = {q}: {a} vs {b}");
+        }
+        assert_eq!(gp.coms.len(), fp.coms.len());
+        for (a, b) in gp.coms.iter().zip(&fp.coms) {
+            assert!(dist(*a, *b) < POSE_TOL, "com at q = {q}: {a:?} vs {b:?}");
+        }
+    }
+}
