@@ -115,7 +115,7 @@ mod float_functions {
     use super::Real;
 
     const SIN_03: f64 = 0.295_520_206_661_339_6;
-    const COS_03: f64 = 0.955_336_489_125_606_0;
+    const COS_03: f64 = 0.955_336_489_125_606;
     const ATAN2_1_2: f64 = 0.463_647_609_000_806_1;
     const SQRT_2: f64 = core::f64::consts::SQRT_2;
 
