@@ -12,11 +12,12 @@ pub enum LinkageError {
         point: &'static str,
         reason: &'static str,
     },
-    /// A wrist point for inverse kinematics that no crank angle reaches.
-    #[error("no crank angle puts the wrist {point} at ({x}, {y}) m: {reason}")]
+    /// A wrist point for inverse kinematics that no crank angle reaches. (The point itself is
+    /// the caller's: leaving it out keeps this type, and every `Result` of generated code, as
+    /// small as the other variants; a larger error type measurably slowed the inlined `f64`
+    /// terms.)
+    #[error("no crank angle puts the wrist {point} there: {reason}")]
     OutOfReach {
-        x: f64,
-        y: f64,
         point: &'static str,
         reason: OutOfReach,
     },

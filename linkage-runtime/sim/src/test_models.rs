@@ -406,8 +406,6 @@ impl FourBarModel {
         let distance = (w[0] - self.o4[0]).hypot(w[1] - self.o4[1]);
         if (distance - self.l4).abs() > 1e-9 {
             return Err(LinkageError::OutOfReach {
-                x: w[0],
-                y: w[1],
                 point: "O2",
                 reason: OutOfReach::OffArc {
                     other: "O4",
@@ -420,13 +418,10 @@ impl FourBarModel {
         let wd = [D::from(w[0]), D::from(w[1])];
         let mut out = Vec::new();
         for side in [Side::Left, Side::Right] {
-            let tip =
-                dyad(o0, self.l1, wd, self.l2, side).ok_or_else(|| LinkageError::OutOfReach {
-                    x: w[0],
-                    y: w[1],
-                    point: "O2",
-                    reason: OutOfReach::Unreachable,
-                })?;
+            let tip = dyad(o0, self.l1, wd, self.l2, side).ok_or(LinkageError::OutOfReach {
+                point: "O2",
+                reason: OutOfReach::Unreachable,
+            })?;
             out.push(IkSolution {
                 branch: side,
                 q: tip[1].re.atan2(tip[0].re),

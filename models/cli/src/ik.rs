@@ -24,7 +24,7 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
                 model.name()
             ))
         })?
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+        .map_err(|e| CliError::Failed(format!("at ({}, {}) m: {e}", args.x, args.y)))?;
     solutions.sort_by_key(|s| match s.branch {
         Side::Left => 0,
         Side::Right => 1,

@@ -177,7 +177,7 @@ fn ik_round_trip() {
 #[test]
 fn ik_unreachable_fails() {
     let err = fails(&["ik", "--x", "2", "--y", "0"]);
-    assert!(err.contains("O2"), "{err}");
+    assert!(err.contains("O2") && err.contains("at (2, 0) m"), "{err}");
     let out = linkage(&["ik", "--x", "-1", "--y", "-1"]);
     assert_eq!(out.status.code(), Some(1));
 }

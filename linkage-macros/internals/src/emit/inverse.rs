@@ -34,7 +34,6 @@ impl Derivation {
             };
             quote! {
                 return Err(::linkage_runtime::LinkageError::OutOfReach {
-                    x: ::linkage_runtime::Real::re(x), y: ::linkage_runtime::Real::re(y),
                     point: #wrist, reason: #reason,
                 });
             }
