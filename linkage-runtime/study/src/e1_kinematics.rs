@@ -6,22 +6,161 @@
 //! footplate in m, coupler angle O1->O2 and direction O2->O4 in rad), `e1_dead_centres.csv`
 //! (`kind,q_deg,O2x,O2y`), `e1_ik.csv` (both crank angles of one wrist point),
 //! `e1_footplate_path.svg`, `e1_joint_angles.svg`, `e1_animation.svg`.
+//!
+//! A model without a four-bar view (no wrist dyad on the crank tip) has no dead centres, wrist
+//! inverse kinematics or phi2/phi4: its E1 writes `e1_kinematics.csv` with every point
+//! (`q_deg,<P>x,<P>y,...`, m) and every link angle (`phi_<link>`, rad), the footplate path
+//! with the linkage at q = 0, and the animation, with a note saying what it left out.
 
 use super::{angle_grid, deg_0_360, kin_fail, Context, Experiment, ExperimentResult, Stop};
 use crate::report::{animation_svg, Cell, Plot, Table};
 use linkage_sim::four_bar::{dead_centres, FourBar};
-use linkage_sim::Side;
+use linkage_sim::{Mechanism, PointKind, PoseBuf, Side};
 use std::f64::consts::TAU;
 
 fn xy(p: [f64; 2]) -> (f64, f64) {
     (p[0], p[1])
 }
 
-/// Runs E1.
+/// Runs E1: the four-bar analysis where the model has a four-bar view, the general
+/// kinematics otherwise.
 pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
+    match FourBar::from_model(ctx.model) {
+        Ok(fb) => four_bar(ctx, &fb),
+        Err(not_a_four_bar) => general(ctx, &not_a_four_bar.to_string()),
+    }
+}
+
+/// The horizontal and vertical extent of the footplate path.
+fn stroke_metrics(out: &mut ExperimentResult, foot: &[(f64, f64)]) {
+    let range = |k: usize| {
+        let it = foot.iter().map(|p| if k == 0 { p.0 } else { p.1 });
+        let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        hi - lo
+    };
+    out.metric(
+        "e1_footplate_stroke_x",
+        range(0),
+        "m",
+        "horizontal extent of the footplate path (step length)",
+    );
+    out.metric(
+        "e1_footplate_stroke_y",
+        range(1),
+        "m",
+        "vertical extent of the footplate path (step height)",
+    );
+}
+
+/// The points of the link that carries the footplate, at pose `p0`.
+fn footplate_link(mech: &Mechanism, p0: &PoseBuf<f64>) -> Vec<(f64, f64)> {
+    mech.links
+        .iter()
+        .find(|l| l.points.contains(&mech.footplate))
+        .map(|l| l.points.iter().map(|&i| xy(p0.points[i])).collect())
+        .unwrap_or_default()
+}
+
+/// The animation over one cycle (its period is the E7 cycle time), in the E7 sense of
+/// rotation, with the footplate path traced.
+fn animation(
+    ctx: &Context,
+    mech: &Mechanism,
+    foot: &[(f64, f64)],
+    out: &mut ExperimentResult,
+) -> Result<(), Stop> {
+    let n = ctx.config.e1.animation_frames;
+    let sign = match ctx.config.e7.direction {
+        super::config::Rotation::Ccw => 1.0,
+        super::config::Rotation::Cw => -1.0,
+    };
+    let q0 = ctx.config.e7.q0_deg.to_radians();
+    let mut frames = Vec::with_capacity(n);
+    for k in 0..n {
+        let q = q0 + sign * TAU * k as f64 / n as f64;
+        frames.push(ctx.model.pose(q).map_err(|e| kin_fail(q, e))?);
+    }
+    let trace: Vec<[f64; 2]> = foot.iter().map(|&(x, y)| [x, y]).collect();
+    out.svg(
+        "e1_animation.svg",
+        animation_svg(mech, &frames, ctx.config.e7.cycle_time, &trace),
+    );
+    Ok(())
+}
+
+/// E1 of a model without a four-bar view: every point and link angle over a turn, the
+/// footplate path and the animation.
+fn general(ctx: &Context, why: &str) -> Result<ExperimentResult, Stop> {
+    let model = ctx.model;
+    let mech = model.mechanism();
+    let mut out = ExperimentResult::new(Experiment::E1);
+    let mut columns = vec!["q_deg".to_string()];
+    for p in &mech.points {
+        columns.extend([format!("{}x", p.name), format!("{}y", p.name)]);
+    }
+    columns.extend(mech.links.iter().map(|l| format!("phi_{}", l.name)));
+    let columns: Vec<&str> = columns.iter().map(String::as_str).collect();
+    let mut table = Table::new(&columns);
+    let mut poses = Vec::new();
+    for q_deg in angle_grid(ctx.config.e1.step_deg) {
+        let q = q_deg.to_radians();
+        let pose = model.pose(q).map_err(|e| kin_fail(q, e))?;
+        let mut row = vec![q_deg];
+        row.extend(pose.points.iter().flatten());
+        row.extend(&pose.link_angles);
+        table.push_nums(&row);
+        poses.push(pose);
+    }
+    let foot: Vec<(f64, f64)> = poses.iter().map(|p| xy(p.points[mech.footplate])).collect();
+    stroke_metrics(&mut out, &foot);
+    out.notes.push(format!(
+        "no dead centres, wrist inverse kinematics or DH angles ({why}); E1 shows every point"
+    ));
+    out.csv("e1_kinematics.csv", table);
+
+    let foot_name = mech.points[mech.footplate].name;
+    let gait = Plot::new(
+        &format!("{}: footplate path", model.name()),
+        "x (m)",
+        "y (m)",
+    )
+    .series(
+        &format!("footplate {foot_name} over a crank turn"),
+        foot.clone(),
+    )
+    .marker("q = 0", foot[0].0, foot[0].1)
+    .equal_aspect();
+    let mut overview = Plot::new(
+        &format!("{}: linkage at q = 0 and every point's path", model.name()),
+        "x (m)",
+        "y (m)",
+    )
+    .equal_aspect();
+    for (i, p) in mech.points.iter().enumerate() {
+        if !matches!(p.kind, PointKind::Ground { .. }) {
+            let path = poses.iter().map(|pose| xy(pose.points[i])).collect();
+            overview = overview.series(&format!("{} path", p.name), path);
+        }
+    }
+    for link in &mech.links {
+        let bar = link
+            .points
+            .iter()
+            .map(|&i| xy(poses[0].points[i]))
+            .collect();
+        overview = overview.series(&format!("{} at q = 0", link.name), bar);
+    }
+    out.plot("e1_footplate_path.svg", &[gait, overview])?;
+    animation(ctx, &mech, &foot, &mut out)?;
+    Ok(out)
+}
+
+/// E1 of a four-bar.
+fn four_bar(ctx: &Context, fb: &FourBar) -> Result<ExperimentResult, Stop> {
     let model = ctx.model;
     let cfg = &ctx.config.e1;
-    let fb = FourBar::from_model(model).map_err(|e| Stop::Skip(e.to_string()))?;
     let mut out = ExperimentResult::new(Experiment::E1);
 
     // Kinematics over one turn.
@@ -44,25 +183,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let path = |i: usize| -> Vec<(f64, f64)> { poses.iter().map(|p| xy(p.points[i])).collect() };
     let foot = path(fb.footplate);
     let wrist = path(fb.wrist);
-    let range = |v: &[(f64, f64)], k: usize| {
-        let it = v.iter().map(|p| if k == 0 { p.0 } else { p.1 });
-        let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-        hi - lo
-    };
-    out.metric(
-        "e1_footplate_stroke_x",
-        range(&foot, 0),
-        "m",
-        "horizontal extent of the footplate path (step length)",
-    );
-    out.metric(
-        "e1_footplate_stroke_y",
-        range(&foot, 1),
-        "m",
-        "vertical extent of the footplate path (step height)",
-    );
+    stroke_metrics(&mut out, &foot);
     let rocker: Vec<f64> = poses.iter().map(|p| fb.angles(p).1).collect();
     let (lo, hi) = rocker
         .iter()
@@ -190,12 +311,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         .iter()
         .map(|&i| xy(p0.points[i]))
         .collect();
-    let carrier = mech
-        .links
-        .iter()
-        .find(|l| l.points.contains(&fb.footplate))
-        .map(|l| l.points.iter().map(|&i| xy(p0.points[i])).collect())
-        .unwrap_or_default();
+    let carrier = footplate_link(&mech, p0);
     let mut overview = Plot::new(
         &format!(
             "{}: linkage at q = 0, wrist arc, crank circle",
@@ -240,23 +356,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     }
     out.plot("e1_joint_angles.svg", &[angles])?;
 
-    // Animation over one cycle (its period is the E7 cycle time), in the E7 sense of rotation.
-    let n = ctx.config.e1.animation_frames;
-    let sign = match ctx.config.e7.direction {
-        super::config::Rotation::Ccw => 1.0,
-        super::config::Rotation::Cw => -1.0,
-    };
-    let q0 = ctx.config.e7.q0_deg.to_radians();
-    let mut frames = Vec::with_capacity(n);
-    for k in 0..n {
-        let q = q0 + sign * TAU * k as f64 / n as f64;
-        frames.push(model.pose(q).map_err(|e| kin_fail(q, e))?);
-    }
-    let trace: Vec<[f64; 2]> = foot.iter().map(|&(x, y)| [x, y]).collect();
-    out.svg(
-        "e1_animation.svg",
-        animation_svg(&mech, &frames, ctx.config.e7.cycle_time, &trace),
-    );
+    animation(ctx, &mech, &foot, &mut out)?;
     Ok(out)
 }
 

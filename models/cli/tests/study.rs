@@ -813,7 +813,8 @@ fn other_models_run_and_skip_what_they_cannot_do() {
 }
 
 /// A model without a wrist (its dyad hangs on a rigid point of the crank) runs what needs no
-/// wrist and no four-bar view (E6-E8) and skips the rest, each with its reason.
+/// wrist and no four-bar view (E1 in its general form, E6-E8) and skips the rest (E2-E5, the
+/// wrist-arc plan), each with its reason.
 #[test]
 fn model_without_a_wrist_runs_what_it_can() {
     let out = scratch("crank-disc");
@@ -834,7 +835,7 @@ fn model_without_a_wrist_runs_what_it_can() {
         String::from_utf8_lossy(&run.stdout),
         String::from_utf8_lossy(&run.stderr)
     );
-    for e in ["E1", "E2", "E3", "E4", "E5"] {
+    for e in ["E2", "E3", "E4", "E5"] {
         assert!(
             text.contains(&format!("{e} (")),
             "{e} not reported as skipped: {text}"
