@@ -228,3 +228,99 @@ impl<S: Real> Impedance<S> {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Terms of a made-up state, with every field distinct so that a swapped term shows.
+    fn terms<S: Real>() -> Terms<S> {
+        let l = S::lit;
+        Terms {
+            d11: l(0.5),
+            dd11: l(0.25),
+            c11: l(0.125),
+            g: l(3.0),
+            potential: l(1.0),
+            kinetic: l(2.0),
+            footplate: [l(0.4), l(-0.1)],
+            jacobian: [l(0.2), l(0.3)],
+            jacobian_dq: [l(-0.3), l(0.2)],
+        }
+    }
+
+    fn reference<S: Real>() -> JointSample<S> {
+        JointSample {
+            q: S::lit(0.3),
+            qd: S::lit(1.5),
+            qdd: S::lit(-2.0),
+        }
+    }
+
+    #[test]
+    fn computed_torque_is_the_inverse_dynamics_of_the_corrected_acceleration() {
+        // e = 0.3 - 0.25 = 0.05, edot = 1.5 - 1.0 = 0.5, v = -2 + 70 * 0.5 + 150 * 0.05 = 40.5;
+        // tau = 0.5 * 40.5 + 0.125 * 1.0 + 3.0 = 23.375.
+        let ctc = ComputedTorque::new(150.0, 70.0).unwrap();
+        let tau = ctc.torque(&terms(), &reference(), 0.25, 1.0).unwrap();
+        assert!((tau - 23.375_f64).abs() < 1e-12, "{tau}");
+        let ctc = ComputedTorque::new(150.0_f32, 70.0).unwrap();
+        let tau = ctc.torque(&terms(), &reference(), 0.25, 1.0).unwrap();
+        assert!((tau - 23.375_f32).abs() < 1e-5, "{tau}");
+    }
+
+    #[test]
+    fn pd_and_gravity_compensation() {
+        // Kp e + Kd edot = 100 * 0.05 + 2 * 0.5 = 6; plus g = 3.
+        let pd = Pd::new(100.0, 2.0).unwrap();
+        assert!((pd.torque(&reference(), 0.25, 1.0).unwrap() - 6.0_f64).abs() < 1e-12);
+        let pdg = PdGravity::new(100.0, 2.0).unwrap();
+        let tau = pdg.torque(&terms(), &reference(), 0.25, 1.0).unwrap();
+        assert!((tau - 9.0_f64).abs() < 1e-12, "{tau}");
+    }
+
+    #[test]
+    fn impedance_pulls_the_footplate_back_through_the_jacobian() {
+        // Planned footplate 0.01 m further along x than the measured one, no velocity error:
+        // f = K dx = 2000 * (0.01, 0) = (20, 0) N, tau = d11 qdd_ref + c11 qd + g + J^T f
+        // = 0.5 * -2 + 0.125 * 0 + 3 + 0.2 * 20 = 6 (qd = qd_ref = 0: no damping force).
+        let measured = Terms {
+            jacobian: [0.2, 0.3],
+            ..terms::<f64>()
+        };
+        let planned = Terms {
+            footplate: [0.41, -0.1],
+            jacobian: [0.0, 0.0],
+            ..terms::<f64>()
+        };
+        let imp = Impedance::new(2000.0, 50.0).unwrap();
+        let r = JointSample {
+            qd: 0.0,
+            ..reference()
+        };
+        let tau = imp.torque(&measured, &planned, &r, 0.25, 0.0).unwrap();
+        // 0.41 - 0.4 is 0.01 to 1e-16, times K = 2000: 1e-12 covers it.
+        assert!((tau - 6.0).abs() < 1e-12, "{tau}");
+    }
+
+    #[test]
+    fn bad_gains_and_inputs_are_named() {
+        assert_eq!(
+            ComputedTorque::new(-1.0, 1.0),
+            Err(ControlError::InvalidGain {
+                name: "Kp",
+                value: -1.0
+            })
+        );
+        let e = Impedance::new(1.0, f32::NAN).unwrap_err();
+        assert!(matches!(e, ControlError::InvalidGain { name: "B", .. }));
+        let pd = Pd::new(1.0, 1.0).unwrap();
+        assert!(matches!(
+            pd.torque(&reference(), f64::INFINITY, 0.0),
+            Err(ControlError::NonFinite {
+                name: "measured q",
+                ..
+            })
+        ));
+    }
+}
