@@ -39,6 +39,69 @@ pub struct DeadCentres {
     pub folded: f64,
 }
 
+/// Grashof's classification of a four-bar by its link lengths: with `s` the shortest, `l` the
+/// longest and `p`, `q` the other two of ground, crank, coupler and rocker, a link can turn
+/// fully relative to the others only if `s + l <= p + q`; which link is the shortest decides
+/// which one turns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GrashofClass {
+    /// `s + l < p + q`, the crank is the shortest: the crank turns fully, the rocker rocks
+    /// (what a motor-driven footplate needs).
+    CrankRocker,
+    /// `s + l < p + q`, the ground link is the shortest: crank and rocker both turn fully
+    /// (a drag link).
+    DoubleCrank,
+    /// `s + l < p + q`, the coupler is the shortest: neither crank nor rocker turns fully.
+    DoubleRocker,
+    /// `s + l < p + q`, the rocker is the shortest: the rocker turns fully, the driven crank
+    /// only rocks.
+    RockerCrank,
+    /// `s + l = p + q`: the links can fold into one line, where the branch is undefined.
+    ChangePoint,
+    /// `s + l > p + q`: no link turns fully (a triple rocker).
+    NonGrashof,
+}
+
+impl GrashofClass {
+    /// A name for reports (`crank-rocker`, `double crank`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            GrashofClass::CrankRocker => "crank-rocker",
+            GrashofClass::DoubleCrank => "double crank",
+            GrashofClass::DoubleRocker => "double rocker",
+            GrashofClass::RockerCrank => "rocker-crank",
+            GrashofClass::ChangePoint => "change point",
+            GrashofClass::NonGrashof => "non-Grashof",
+        }
+    }
+}
+
+/// The Grashof class of a four-bar and its margin `p + q - (s + l)` (m): positive for a
+/// Grashof linkage, the distance from the change point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grashof {
+    pub class: GrashofClass,
+    pub margin: f64,
+}
+
+/// The extremes of the transmission angle over a crank turn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TransmissionRange {
+    /// Smallest transmission angle (rad) and the crank angle (rad, (-pi, pi]) where it occurs.
+    pub min: (f64, f64),
+    /// Largest transmission angle (rad) and the crank angle where it occurs.
+    pub max: (f64, f64),
+}
+
+impl TransmissionRange {
+    /// The largest deviation from 90 deg over the turn, rad: what makes pin forces large for
+    /// little torque.
+    pub fn worst_deviation(&self) -> f64 {
+        let right = core::f64::consts::FRAC_PI_2;
+        (right - self.min.0).abs().max((self.max.0 - right).abs())
+    }
+}
+
 /// The DH offsets of the SPEC's convention, degrees: `theta2 = phi2 - q + offset2`,
 /// `theta4 = phi4 - phi2 - offset4`, chosen so that both angles are 0 at `q = 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -311,6 +374,72 @@ impl FourBar {
         Ok((direction(o0, tip), w))
     }
 
+    /// The ground link length |O0 O4|, m.
+    pub fn ground_length(&self) -> f64 {
+        norm(sub(self.rocker_axis, self.crank_axis))
+    }
+
+    /// The Grashof class. Lengths within 1e-12 of their sum of the change point count as the
+    /// change point (they come from a models file in mm through one unit factor).
+    pub fn grashof(&self) -> Grashof {
+        let lengths = [
+            (self.ground_length(), GrashofClass::DoubleCrank),
+            (self.crank_length, GrashofClass::CrankRocker),
+            (self.coupler_length, GrashofClass::DoubleRocker),
+            (self.rocker_length, GrashofClass::RockerCrank),
+        ];
+        let total: f64 = lengths.iter().map(|l| l.0).sum();
+        let (shortest, class_if_grashof) = lengths
+            .iter()
+            .copied()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("four lengths");
+        let longest = lengths.iter().map(|l| l.0).fold(0.0, f64::max);
+        let margin = total - 2.0 * (shortest + longest);
+        let class = if margin.abs() <= 1e-12 * total {
+            GrashofClass::ChangePoint
+        } else if margin > 0.0 {
+            class_if_grashof
+        } else {
+            GrashofClass::NonGrashof
+        };
+        Grashof { class, margin }
+    }
+
+    /// The transmission angle of `pose`: the angle at the wrist O2 between the coupler
+    /// (towards O1) and the rocker (towards O4), rad in [0, pi]. 90 deg transmits force best.
+    pub fn transmission_angle(&self, pose: &PoseBuf<f64>) -> f64 {
+        let o2 = pose.points[self.wrist];
+        let (a, b) = (
+            sub(pose.points[self.crank_tip], o2),
+            sub(pose.points[self.rocker_pivot], o2),
+        );
+        cross(a, b).abs().atan2(a[0] * b[0] + a[1] * b[1])
+    }
+
+    /// The smallest and largest transmission angle of `model` over the crank angles `qs`
+    /// (rad), from its poses.
+    pub fn transmission_range(
+        &self,
+        model: &dyn Model,
+        qs: impl IntoIterator<Item = f64>,
+    ) -> Result<TransmissionRange, LinkageError> {
+        let mut range = TransmissionRange {
+            min: (f64::INFINITY, f64::NAN),
+            max: (f64::NEG_INFINITY, f64::NAN),
+        };
+        for q in qs {
+            let mu = self.transmission_angle(&model.pose(q)?);
+            if mu < range.min.0 {
+                range.min = (mu, wrap_angle(q));
+            }
+            if mu > range.max.0 {
+                range.max = (mu, wrap_angle(q));
+            }
+        }
+        Ok(range)
+    }
+
     /// The coupler angle phi2 (direction O1 -> O2) and the direction O2 -> O4 phi4 of `pose`,
     /// rad in (-pi, pi].
     pub fn angles(&self, pose: &PoseBuf<f64>) -> (f64, f64) {
@@ -455,5 +584,88 @@ mod tests {
             dc.folded.to_degrees()
         );
         assert!(dc.extended.to_degrees() < 0.0 && dc.extended.to_degrees() > -20.0);
+    }
+}
+
+#[cfg(test)]
+mod grashof_tests {
+    use super::*;
+    use crate::test_models::FourBarModel;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// The view of a hand-written four-bar with these lengths and rocker pivot.
+    fn view(l1: f64, l2: f64, l4: f64, o4: [f64; 2]) -> FourBar {
+        let m = FourBarModel {
+            l1,
+            l2,
+            l4,
+            o4,
+            ..FourBarModel::default()
+        };
+        FourBar::from_model(&m).unwrap()
+    }
+
+    #[test]
+    fn grashof_classes_by_which_link_is_shortest() {
+        // Ground 0.4 m unless said; s + l against p + q written out for each.
+        let class = |l1: f64, l2: f64, l4: f64| view(l1, l2, l4, [0.4, 0.0]).grashof().class;
+        // crank 0.1 shortest: 0.1 + 0.4 < 0.35 + 0.3
+        assert_eq!(class(0.1, 0.35, 0.3), GrashofClass::CrankRocker);
+        // ground 0.1 shortest: 0.1 + 0.5 < 0.3 + 0.45
+        let dc = view(0.3, 0.45, 0.5, [0.1, 0.0]).grashof();
+        assert_eq!(dc.class, GrashofClass::DoubleCrank);
+        // coupler 0.1 shortest: 0.1 + 0.45 < 0.4 + 0.3
+        assert_eq!(class(0.3, 0.1, 0.45), GrashofClass::DoubleRocker);
+        // rocker 0.1 shortest: 0.1 + 0.45 < 0.4 + 0.3
+        assert_eq!(class(0.3, 0.45, 0.1), GrashofClass::RockerCrank);
+        // 0.1 + 0.4 = 0.3 + 0.2
+        let cp = view(0.1, 0.3, 0.2, [0.4, 0.0]).grashof();
+        assert_eq!(cp.class, GrashofClass::ChangePoint, "margin {}", cp.margin);
+        // 0.2 + 0.4 > 0.25 + 0.3: margin -0.05 m
+        let ng = view(0.2, 0.25, 0.3, [0.4, 0.0]).grashof();
+        assert_eq!(ng.class, GrashofClass::NonGrashof);
+        assert!((ng.margin + 0.05).abs() < 1e-12, "{}", ng.margin);
+    }
+
+    #[test]
+    fn the_gait_trainer_is_a_crank_rocker_with_its_transmission_extremes_in_closed_form() {
+        // SPEC: L1 = 185, L2 = 438, L4 = 454 mm, |O0 O4| = 639.3 mm: s + l = 824.3 < 892.
+        let m = FourBarModel::default();
+        let fb = FourBar::from_model(&m).unwrap();
+        let g = fb.grashof();
+        assert_eq!(g.class, GrashofClass::CrankRocker);
+        let ground = 0.5475_f64.hypot(0.330);
+        assert!((fb.ground_length() - ground).abs() < 1e-15);
+        assert!((g.margin - (0.438 + 0.454 - 0.185 - ground)).abs() < 1e-12);
+        // The transmission angle is extreme where O1 lies on the line O0 O4 (|O1 O4| = g -+ L1):
+        // cos mu = (L2^2 + L4^2 - d^2) / (2 L2 L4).
+        let mu = |d: f64| {
+            ((0.438_f64.powi(2) + 0.454_f64.powi(2) - d * d) / (2.0 * 0.438 * 0.454)).acos()
+        };
+        let (mu_min, mu_max) = (mu(ground - 0.185), mu(ground + 0.185));
+        let toward_o4 = 0.330_f64.atan2(0.5475);
+        let at = |q: f64| fb.transmission_angle(&m.pose(q).unwrap());
+        // A few dozen operations on values below 1: 1e-12.
+        assert!(
+            (at(toward_o4) - mu_min).abs() < 1e-12,
+            "{} vs {mu_min}",
+            at(toward_o4)
+        );
+        assert!((at(toward_o4 - PI) - mu_max).abs() < 1e-12);
+        // Sampled every 0.1 deg, the range lies inside the closed form and within the
+        // second-order sampling error (mu'' dq^2 / 8 ~ 1e-6 rad) of it.
+        let qs = (0..3600).map(|k| (k as f64 * 0.1).to_radians());
+        let r = fb.transmission_range(&m, qs).unwrap();
+        assert!(
+            r.min.0 >= mu_min - 1e-12 && r.min.0 - mu_min < 1e-5,
+            "{r:?}"
+        );
+        assert!(
+            r.max.0 <= mu_max + 1e-12 && mu_max - r.max.0 < 1e-5,
+            "{r:?}"
+        );
+        assert!(wrap_angle(r.min.1 - toward_o4).abs() < 0.002, "{r:?}");
+        let worst = (FRAC_PI_2 - mu_min).abs().max((mu_max - FRAC_PI_2).abs());
+        assert!((r.worst_deviation() - worst).abs() < 1e-5, "{r:?}");
     }
 }

@@ -38,7 +38,10 @@ pub use linkage_runtime::{
 pub use model::Model;
 
 pub use angle::{wrap_angle, wrap_angle_deg};
-pub use four_bar::{dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError};
+pub use four_bar::{
+    dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError, Grashof,
+    GrashofClass, TransmissionRange,
+};
 
 pub use chain::{ChainState, LinkState, PointState};
 pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};

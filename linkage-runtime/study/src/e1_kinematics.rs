@@ -5,7 +5,10 @@
 //! Files: `e1_kinematics.csv` (`q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4`: crank tip, wrist,
 //! footplate in m, coupler angle O1->O2 and direction O2->O4 in rad), `e1_dead_centres.csv`
 //! (`kind,q_deg,O2x,O2y`), `e1_ik.csv` (both crank angles of one wrist point),
-//! `e1_footplate_path.svg`, `e1_joint_angles.svg`, `e1_animation.svg`.
+//! `e1_transmission.csv` (`q_deg,mu_deg`: the transmission angle at the wrist, between coupler
+//! and rocker), `e1_footplate_path.svg`, `e1_joint_angles.svg`, `e1_transmission.svg`,
+//! `e1_animation.svg`; the summary gives the Grashof class and margin and the transmission
+//! angle's extremes.
 //!
 //! A model without a four-bar view (no wrist dyad on the crank tip) has no dead centres, wrist
 //! inverse kinematics or phi2/phi4: its E1 writes `e1_kinematics.csv` with every point
@@ -184,6 +187,41 @@ fn four_bar(ctx: &Context, fb: &FourBar) -> Result<ExperimentResult, Stop> {
     let foot = path(fb.footplate);
     let wrist = path(fb.wrist);
     stroke_metrics(&mut out, &foot);
+    // Grashof class and transmission angle over the turn.
+    let grashof = fb.grashof();
+    out.metric(
+        "e1_grashof_margin",
+        grashof.margin,
+        "m",
+        &format!(
+            "p + q - (s + l) of the link lengths: {} (> 0: Grashof)",
+            grashof.class.name()
+        ),
+    );
+    let mut mu_table = Table::new(&["q_deg", "mu_deg"]);
+    let mut mu_series = Vec::with_capacity(poses.len());
+    for p in &poses {
+        let (q_deg, mu_deg) = (p.q.to_degrees(), fb.transmission_angle(p).to_degrees());
+        mu_table.push_nums(&[q_deg, mu_deg]);
+        mu_series.push((q_deg, mu_deg));
+    }
+    let mu = fb
+        .transmission_range(model, poses.iter().map(|p| p.q))
+        .map_err(|e| Stop::Fail(e.to_string()))?;
+    for (name, (angle, q), what) in [("min", mu.min, "smallest"), ("max", mu.max, "largest")] {
+        out.metric(
+            &format!("e1_transmission_{name}"),
+            angle.to_degrees(),
+            "deg",
+            &format!("{what} transmission angle over a crank turn (90 deg transmits best)"),
+        );
+        out.metric(
+            &format!("e1_q_transmission_{name}"),
+            deg_0_360(q),
+            "deg",
+            &format!("crank angle of the {what} transmission angle"),
+        );
+    }
     let rocker: Vec<f64> = poses.iter().map(|p| fb.angles(p).1).collect();
     let (lo, hi) = rocker
         .iter()
@@ -355,6 +393,32 @@ fn four_bar(ctx: &Context, fb: &FourBar) -> Result<ExperimentResult, Stop> {
         );
     }
     out.plot("e1_joint_angles.svg", &[angles])?;
+
+    let right_angle: Vec<(f64, f64)> = [0.0, 360.0].iter().map(|&q| (q, 90.0)).collect();
+    let transmission = Plot::new(
+        &format!(
+            "{}: transmission angle at the wrist ({}, Grashof margin {:.1} mm)",
+            model.name(),
+            grashof.class.name(),
+            grashof.margin * 1000.0
+        ),
+        "crank angle q (deg)",
+        "transmission angle (deg)",
+    )
+    .series("angle between coupler and rocker", mu_series)
+    .series("90 deg (best)", right_angle)
+    .marker(
+        &format!("min {:.1} deg", mu.min.0.to_degrees()),
+        deg_0_360(mu.min.1),
+        mu.min.0.to_degrees(),
+    )
+    .marker(
+        &format!("max {:.1} deg", mu.max.0.to_degrees()),
+        deg_0_360(mu.max.1),
+        mu.max.0.to_degrees(),
+    );
+    out.plot("e1_transmission.svg", &[transmission])?;
+    out.csv("e1_transmission.csv", mu_table);
 
     animation(ctx, &mech, &foot, &mut out)?;
     Ok(out)

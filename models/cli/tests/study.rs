@@ -317,6 +317,29 @@ fn e3_and_e8_agree_with_newton_euler() {
     );
 }
 
+/// E1's Grashof margin and transmission-angle extremes against their closed form from the SPEC
+/// numbers: the transmission angle at the wrist is extreme where the crank tip lies on the
+/// line O0 O4 (|O1 O4| = g -+ L1), cos mu = (L2^2 + L4^2 - d^2) / (2 L2 L4).
+#[test]
+fn e1_reports_the_grashof_class_and_the_transmission_angle() {
+    let c = study(&[Experiment::E1], &StudyConfig::default());
+    let m = |n: &str| c.metric(n).unwrap_or_else(|| panic!("no metric {n}"));
+    let (l1, l2, l4, g) = (0.185, 0.438, 0.454, 0.5475_f64.hypot(0.330));
+    // Ground 639.3 mm is the longest, the crank the shortest: s + l = 824.3 < 892 mm.
+    assert!((m("e1_grashof_margin") - (l2 + l4 - l1 - g)).abs() < 1e-12);
+    let mu = |d: f64| {
+        ((l2 * l2 + l4 * l4 - d * d) / (2.0 * l2 * l4))
+            .acos()
+            .to_degrees()
+    };
+    // Sampled at the 1 deg grid: within mu'' (1 deg)^2 / 8 < 0.01 deg of the extremes.
+    assert!((m("e1_transmission_min") - mu(g - l1)).abs() < 0.01);
+    assert!((m("e1_transmission_max") - mu(g + l1)).abs() < 0.01);
+    let toward_o4 = 0.330_f64.atan2(0.5475).to_degrees();
+    assert!((m("e1_q_transmission_min") - toward_o4).abs() <= 0.5);
+    assert!((m("e1_q_transmission_max") - (toward_o4 + 180.0)).abs() <= 0.5);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The plant differs from the controllers' model; encoder feedback
 // ---------------------------------------------------------------------------------------------
