@@ -10,7 +10,7 @@
 
 use crate::Model;
 use linkage_runtime::control::finite;
-use linkage_runtime::{ComputedTorque, ControlError, Impedance, JointSample, Pd, PdGravity};
+use linkage_runtime::{ComputedTorque, ControlError, Impedance, JointSample, Pd, PdGravity, Terms};
 use std::f64::consts::TAU;
 
 /// A crank controller, called once per control period.
@@ -102,52 +102,76 @@ impl<'a, L> ModelLaw<'a, L> {
     }
 }
 
-impl Controller for ModelLaw<'_, PdGravity> {
-    fn torque(
-        &mut self,
-        _t: f64,
+/// A core law that reads a model's terms at the measured state (and, for [`Impedance`], at the
+/// reference): what [`ModelLaw`] can drive.
+pub trait ModelBasedLaw {
+    /// The torque, with `measured` the model's terms at `(q, qd)`.
+    fn torque_from(
+        &self,
+        model: &dyn Model,
+        measured: &Terms<f64>,
+        reference: &JointSample,
+        q: f64,
+        qd: f64,
+    ) -> Result<f64, ControlError>;
+}
+
+impl ModelBasedLaw for PdGravity {
+    fn torque_from(
+        &self,
+        _: &dyn Model,
+        measured: &Terms<f64>,
         reference: &JointSample,
         q: f64,
         qd: f64,
     ) -> Result<f64, ControlError> {
-        let measured = self
-            .model
-            .terms(finite("measured q", q)?, finite("measured qd", qd)?)?;
-        self.law.torque(&measured, reference, q, qd)
+        self.torque(measured, reference, q, qd)
     }
 }
 
-impl Controller for ModelLaw<'_, ComputedTorque> {
-    fn torque(
-        &mut self,
-        _t: f64,
+impl ModelBasedLaw for ComputedTorque {
+    fn torque_from(
+        &self,
+        _: &dyn Model,
+        measured: &Terms<f64>,
         reference: &JointSample,
         q: f64,
         qd: f64,
     ) -> Result<f64, ControlError> {
-        let measured = self
-            .model
-            .terms(finite("measured q", q)?, finite("measured qd", qd)?)?;
-        self.law.torque(&measured, reference, q, qd)
+        self.torque(measured, reference, q, qd)
     }
 }
 
-impl Controller for ModelLaw<'_, Impedance> {
-    fn torque(
-        &mut self,
-        _t: f64,
+impl ModelBasedLaw for Impedance {
+    fn torque_from(
+        &self,
+        model: &dyn Model,
+        measured: &Terms<f64>,
         reference: &JointSample,
         q: f64,
         qd: f64,
     ) -> Result<f64, ControlError> {
-        let measured = self
-            .model
-            .terms(finite("measured q", q)?, finite("measured qd", qd)?)?;
-        let planned = self.model.terms(
+        let planned = model.terms(
             finite("reference q", reference.q)?,
             finite("reference qd", reference.qd)?,
         )?;
-        self.law.torque(&measured, &planned, reference, q, qd)
+        self.torque(measured, &planned, reference, q, qd)
+    }
+}
+
+impl<L: ModelBasedLaw> Controller for ModelLaw<'_, L> {
+    fn torque(
+        &mut self,
+        _t: f64,
+        reference: &JointSample,
+        q: f64,
+        qd: f64,
+    ) -> Result<f64, ControlError> {
+        let measured = self
+            .model
+            .terms(finite("measured q", q)?, finite("measured qd", qd)?)?;
+        self.law
+            .torque_from(self.model, &measured, reference, q, qd)
     }
 }
 

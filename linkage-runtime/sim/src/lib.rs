@@ -46,7 +46,7 @@ pub use four_bar::{
 pub use chain::{ChainState, LinkState, PointState};
 pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
 
-pub use controller::{Controller, EncoderFeedback, ModelLaw, ZeroTorque};
+pub use controller::{Controller, EncoderFeedback, ModelBasedLaw, ModelLaw, ZeroTorque};
 pub use simulate::{
     simulate, simulate_partial, ConstantForce, ExternalForce, LogSample, NoForce, PartialRun,
     SimConfig, SimulationError, WithFootMass,
