@@ -70,6 +70,16 @@ impl Controller for ZeroTorque {
     }
 }
 
+/// A constant torque, N m, whatever the state (`linkage simulate --torque`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstantTorque(pub f64);
+
+impl Controller for ConstantTorque {
+    fn torque(&mut self, _: f64, _: &JointSample, _: f64, _: f64) -> Result<f64, ControlError> {
+        Ok(self.0)
+    }
+}
+
 impl Controller for Pd {
     fn torque(
         &mut self,

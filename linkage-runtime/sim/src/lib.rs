@@ -12,6 +12,8 @@
 //! - [`trajectory`]: crank reference motions (polynomial segments, the E2 wrist-arc plan to a
 //!   dead centre, full revolutions); [`controller`]: the core's control laws as simulator
 //!   controllers, and encoder feedback; [`mod@simulate`]: sampled-data forward simulation.
+//! - [`mjcf`]: export to MuJoCo's MJCF (a spanning tree of hinged bodies, the other pins as
+//!   equality connects), to check the dynamics in MuJoCo.
 //!
 //! The core's types that this crate's API takes and returns are re-exported here.
 
@@ -21,6 +23,7 @@ pub mod angle;
 pub mod chain;
 pub mod controller;
 pub mod four_bar;
+pub mod mjcf;
 pub mod newton_euler;
 pub mod simulate;
 pub mod trajectory;
@@ -43,7 +46,7 @@ pub use four_bar::{dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar
 pub use chain::{ChainState, LinkState, PointState};
 pub use newton_euler::{inverse_dynamics, NewtonEuler, NewtonEulerError, PinForce, PinPartner};
 
-pub use controller::{Controller, EncoderFeedback, ModelLaw, ZeroTorque};
+pub use controller::{ConstantTorque, Controller, EncoderFeedback, ModelLaw, ZeroTorque};
 pub use simulate::{
     simulate, simulate_partial, ConstantForce, ExternalForce, LogSample, NoForce, PartialRun,
     SimConfig, SimulationError, WithFootMass,

@@ -1,0 +1,543 @@
+//! Export of a model to MuJoCo's MJCF (XML), read straight from the run-time [`Mechanism`] and a
+//! pose, so that the model's dynamics can be checked in MuJoCo itself.
+//!
+//! MuJoCo wants a kinematic tree, so the closed chain is cut:
+//!
+//! - every moving link is a body; the crank is a child of the world at its pivot, and the other
+//!   links follow breadth first: a link not yet placed becomes the child of the first placed
+//!   body (the world for a ground point) that carries one of its points, hinged there;
+//! - every pin not in that tree (a point carried by two bodies that the tree does not join
+//!   there) becomes an `<equality><connect/>`, its anchor in the frame of a moving body;
+//! - every joint is a hinge about the plane's normal (z); the crank's hinge has `ref = q0`, so
+//!   its `qpos` is `q` itself (same zero, same counter-clockwise sense); the others have
+//!   `qpos = 0` in the built pose;
+//! - each body's frame is its link's frame ([`LinkDef`]: origin at `points[0]`, x axis towards
+//!   `points[1]`) in the pose at `q0`, and its `<inertial>` holds the link's total mass, combined
+//!   centre of mass and inertia about it (`izz`); `ixx = iyy = izz` do not enter planar motion and
+//!   satisfy MuJoCo's triangle inequality;
+//! - a link without mass gets [`MASSLESS_FRACTION`] of the mechanism's mass (MuJoCo rejects a
+//!   moving body with no mass or inertia), and a link whose inertia about its centre of mass
+//!   is zero (a point mass) gets the inertia of that small mass spread over the link, an XML
+//!   comment says so;
+//! - gravity along -y with the model's value, contacts off, a `motor` on the crank's hinge and a
+//!   site at the footplate named after its point.
+//!
+//! Solver settings ([`SOLREF`], [`SOLIMP`], [`OPTION`]): see their documentation.
+
+use crate::{LinkDef, Mechanism, PointKind, PoseBuf};
+use std::fmt::Write as _;
+use thiserror::Error;
+
+/// The timestep and integrator written into `<option>` (MuJoCo's own defaults are 2 ms and
+/// Euler). The check in `tests/mujoco/check.py` runs with these.
+pub const TIMESTEP: f64 = 1e-5;
+
+/// `solref` of every connect: a time constant of 2 timesteps, critically damped. MuJoCo does not
+/// accept a shorter one (`refsafe` clamps it to `2 timestep`); the loop-closure error decays
+/// with it, and its stiffness `1 / (d tc)^2 = 2.5e9 s^-2` keeps the gap, which the constraint's
+/// softness leaves at `(1 - d) |a_free| / k`, far below 1e-9 m.
+pub const SOLREF: &str = "2e-5 1";
+
+/// `solimp` of every connect: impedance `d = 0.9999` (the largest MuJoCo allows) at every
+/// violation, so the connect is as hard as MuJoCo makes a constraint: the regulariser
+/// `R = (1 - d) / d * A_ii` leaves 1e-4 of the constraint's acceleration error to the
+/// stiffness of [`SOLREF`].
+pub const SOLIMP: &str = "0.9999 0.9999 0.001 0.5 2";
+
+/// `<option>` solver settings. The Newton solver solves this problem (equalities only, no
+/// cone, no contacts) in one step, as it is quadratic; `tolerance = 1e-12` and 100 iterations
+/// leave it room to refine. Dense Jacobians: the models are tiny. The connects' z rows are
+/// identically zero (every hinge is about z, so nothing moves out of the plane): MuJoCo's
+/// regulariser keeps their diagonal positive (`mjMINVAL`), they carry no force into the
+/// dynamics (`J^T f = 0`) and the solver is unaffected.
+pub const OPTION: &str = r#"integrator="RK4" solver="Newton" iterations="100" tolerance="1e-12" ls_iterations="50" jacobian="dense" cone="pyramidal""#;
+
+/// Mass given to a massless link, as a fraction of the mechanism's total mass (MuJoCo rejects
+/// a moving body without mass). It changes the generalised inertia by about this fraction.
+pub const MASSLESS_FRACTION: f64 = 1e-9;
+
+/// Why a mechanism cannot be exported.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum MjcfError {
+    /// The pose does not belong to the mechanism (other point or link counts).
+    #[error("the pose has {points} points and {links} link angles, the mechanism {want_points} and {want_links}")]
+    PoseMismatch {
+        points: usize,
+        links: usize,
+        want_points: usize,
+        want_links: usize,
+    },
+    /// A number of the mechanism or the pose is not finite.
+    #[error("non-finite {what} in the mechanism or pose")]
+    NonFinite { what: String },
+    /// The mechanism has no crank, or its crank link does not carry the crank pivot.
+    #[error("the mechanism has no driven link on a ground pivot")]
+    NoCrank,
+    /// A link that no pin joins to the rest.
+    #[error("link {0} is not joined to the ground through any chain of pins")]
+    Unreachable(String),
+    /// Hinges minus twice the connects is not one degree of freedom.
+    #[error("the exported tree has {hinges} hinges and {connects} connects: {dof} degrees of freedom, not 1")]
+    Mobility {
+        hinges: usize,
+        connects: usize,
+        dof: isize,
+    },
+}
+
+/// One hinge of the spanning tree: `body` (a link index) hangs on `parent` (`None`: the world)
+/// at `point`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TreeJoint {
+    pub body: usize,
+    pub parent: Option<usize>,
+    pub point: usize,
+}
+
+/// A pin not in the tree: `point` joins `body1` (a link) and `body2` (`None`: the world).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connect {
+    pub point: usize,
+    pub body1: usize,
+    pub body2: Option<usize>,
+}
+
+/// The cut of the closed chain into a tree and connects.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpanningTree {
+    /// In placement order (every parent before its children); the first is the crank's.
+    pub joints: Vec<TreeJoint>,
+    pub connects: Vec<Connect>,
+}
+
+/// The bodies carrying each point: `None` is the world (a ground point), `Some(l)` link `l`.
+fn carriers(mech: &Mechanism) -> Vec<Vec<Option<usize>>> {
+    mech.points
+        .iter()
+        .enumerate()
+        .map(|(p, def)| {
+            let mut c = Vec::new();
+            if matches!(def.kind, PointKind::Ground { .. }) {
+                c.push(None);
+            }
+            c.extend(
+                mech.links
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, l)| l.points.contains(&p))
+                    .map(|(i, _)| Some(i)),
+            );
+            c
+        })
+        .collect()
+}
+
+/// The spanning tree (crank on the world first, then breadth first) and the pins it leaves.
+///
+/// # Errors
+/// [`MjcfError::NoCrank`], [`MjcfError::Unreachable`], [`MjcfError::Mobility`].
+pub fn spanning_tree(mech: &Mechanism) -> Result<SpanningTree, MjcfError> {
+    let carriers = carriers(mech);
+    let crank = mech.links.iter().position(|l| l.driven);
+    let pivot = mech.points.iter().find_map(|p| match p.kind {
+        PointKind::Crank { pivot, .. } => Some(pivot),
+        _ => None,
+    });
+    let (Some(crank), Some(pivot)) = (crank, pivot) else {
+        return Err(MjcfError::NoCrank);
+    };
+    if !matches!(mech.points[pivot].kind, PointKind::Ground { .. })
+        || !mech.links[crank].points.contains(&pivot)
+    {
+        return Err(MjcfError::NoCrank);
+    }
+    let mut placed = vec![false; mech.links.len()];
+    let mut joints = vec![TreeJoint {
+        body: crank,
+        parent: None,
+        point: pivot,
+    }];
+    placed[crank] = true;
+    // Breadth first from the world, then from each placed link in placement order.
+    let mut queue: Vec<Option<usize>> = vec![None, Some(crank)];
+    let mut next = 0;
+    while next < queue.len() {
+        let body = queue[next];
+        next += 1;
+        let points: Vec<usize> = match body {
+            None => (0..mech.points.len())
+                .filter(|&p| carriers[p].contains(&None))
+                .collect(),
+            Some(l) => mech.links[l].points.clone(),
+        };
+        for p in points {
+            for &c in &carriers[p] {
+                if let Some(l) = c {
+                    if !placed[l] {
+                        placed[l] = true;
+                        joints.push(TreeJoint {
+                            body: l,
+                            parent: body,
+                            point: p,
+                        });
+                        queue.push(Some(l));
+                    }
+                }
+            }
+        }
+    }
+    if let Some(l) = placed.iter().position(|&p| !p) {
+        return Err(MjcfError::Unreachable(mech.links[l].name.to_string()));
+    }
+    // Per point: the bodies the tree joins there are one group; each other group needs a pin.
+    let mut connects = Vec::new();
+    for (p, bodies) in carriers.iter().enumerate() {
+        if bodies.len() < 2 {
+            continue;
+        }
+        let mut group: Vec<usize> = (0..bodies.len()).collect();
+        fn root(g: &mut [usize], mut i: usize) -> usize {
+            while g[i] != i {
+                i = g[i];
+            }
+            i
+        }
+        let idx = |b: Option<usize>| bodies.iter().position(|&x| x == b);
+        for j in joints.iter().filter(|j| j.point == p) {
+            if let (Some(a), Some(b)) = (idx(Some(j.body)), idx(j.parent)) {
+                let (ra, rb) = (root(&mut group, a), root(&mut group, b));
+                group[ra] = rb;
+            }
+        }
+        for k in 1..bodies.len() {
+            let (r0, rk) = (root(&mut group, 0), root(&mut group, k));
+            if r0 != rk {
+                group[rk] = r0;
+                // Anchor in a moving body's frame.
+                let (body1, body2) = match (bodies[0], bodies[k]) {
+                    (Some(a), b) => (a, b),
+                    (None, Some(b)) => (b, None),
+                    (None, None) => unreachable!("the world carries a point once"),
+                };
+                connects.push(Connect {
+                    point: p,
+                    body1,
+                    body2,
+                });
+            }
+        }
+    }
+    let dof = joints.len() as isize - 2 * connects.len() as isize;
+    if dof != 1 {
+        return Err(MjcfError::Mobility {
+            hinges: joints.len(),
+            connects: connects.len(),
+            dof,
+        });
+    }
+    Ok(SpanningTree { joints, connects })
+}
+
+/// The name MuJoCo sees for each link: its own, made unique with `_<index>` where two links
+/// share one, and XML-escaped.
+fn body_names(mech: &Mechanism) -> Vec<String> {
+    mech.links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let dup = mech.links.iter().filter(|o| o.name == l.name).count() > 1;
+            let name = if dup {
+                format!("{}_{i}", l.name)
+            } else {
+                l.name.to_string()
+            };
+            escape(&name)
+        })
+        .collect()
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `v` as MuJoCo reads it back exactly (Rust's shortest round-trip form).
+fn num(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-4..1e15).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn vec3(v: [f64; 2]) -> String {
+    format!("{} {} 0", num(v[0]), num(v[1]))
+}
+
+/// The link's mass, centre of mass (link frame) and inertia about it as written: the model's
+/// own, or the stand-ins for a massless link / a point mass (with the reason).
+fn inertial(
+    link: &LinkDef,
+    total_mass: f64,
+    length: f64,
+) -> (f64, [f64; 2], f64, Option<&'static str>) {
+    let (m, c, i) = (link.mass(), link.com(), link.inertia());
+    let tiny = MASSLESS_FRACTION * total_mass.max(1.0);
+    let spread = |m: f64| m * (length * length).max(1e-6) / 12.0;
+    if m <= 0.0 {
+        (
+            tiny,
+            c,
+            spread(tiny),
+            Some("massless in the model: a small stand-in mass"),
+        )
+    } else if i <= 0.0 {
+        (
+            m,
+            c,
+            spread(MASSLESS_FRACTION * m),
+            Some("a point mass in the model: a small stand-in inertia"),
+        )
+    } else {
+        (m, c, i, None)
+    }
+}
+
+/// The MJCF of `mech` built in `pose` (the pose at the crank angle `pose.q`).
+///
+/// # Errors
+/// [`MjcfError::PoseMismatch`] if `pose` is not a pose of `mech`, [`MjcfError::NonFinite`], and
+/// the errors of [`spanning_tree`].
+pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfError> {
+    if pose.points.len() != mech.points.len() || pose.link_angles.len() != mech.links.len() {
+        return Err(MjcfError::PoseMismatch {
+            points: pose.points.len(),
+            links: pose.link_angles.len(),
+            want_points: mech.points.len(),
+            want_links: mech.links.len(),
+        });
+    }
+    let finite = |what: &str, vs: &mut dyn Iterator<Item = f64>| -> Result<(), MjcfError> {
+        for v in vs {
+            if !v.is_finite() {
+                return Err(MjcfError::NonFinite { what: what.into() });
+            }
+        }
+        Ok(())
+    };
+    finite("pose", &mut pose.points.iter().flatten().copied())?;
+    finite("link angle", &mut pose.link_angles.iter().copied())?;
+    finite("crank angle", &mut std::iter::once(pose.q))?;
+    finite("gravity", &mut std::iter::once(mech.gravity))?;
+    for l in &mech.links {
+        finite(
+            "link geometry",
+            &mut l.local.iter().flatten().copied().chain(
+                l.masses
+                    .iter()
+                    .flat_map(|e| [e.mass, e.com[0], e.com[1], e.inertia]),
+            ),
+        )?;
+    }
+    let tree = spanning_tree(mech)?;
+    let names = body_names(mech);
+    let point_name = |p: usize| escape(mech.points[p].name);
+    let total_mass: f64 = mech.links.iter().map(LinkDef::mass).sum();
+    // World frame of each link in the pose: origin and angle.
+    let frame = |l: usize| (pose.points[mech.links[l].points[0]], pose.link_angles[l]);
+    let local_of = |l: usize, p: usize| {
+        let link = &mech.links[l];
+        link.local[link
+            .points
+            .iter()
+            .position(|&x| x == p)
+            .expect("a carried point")]
+    };
+
+    let mut x = String::new();
+    let w = &mut x;
+    let _ = writeln!(w, r#"<mujoco model="{}">"#, escape(mech.name));
+    let _ = writeln!(
+        w,
+        "  <!-- Exported by linkage-sim from the mechanism {} in its pose at q0 = {} rad. The \
+         joint \"q\" is the crank angle q itself (qpos0 = ref = q0). -->",
+        escape(mech.name),
+        num(pose.q)
+    );
+    let _ = writeln!(
+        w,
+        r#"  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>"#
+    );
+    let _ = writeln!(
+        w,
+        r#"  <option timestep="{}" gravity="0 {} 0" {OPTION}>"#,
+        num(TIMESTEP),
+        num(-mech.gravity)
+    );
+    let _ = writeln!(w, r#"    <flag contact="disable"/>"#);
+    let _ = writeln!(w, "  </option>");
+    let _ = writeln!(w, "  <default>");
+    let _ = writeln!(w, r#"    <equality solref="{SOLREF}" solimp="{SOLIMP}"/>"#);
+    let _ = writeln!(
+        w,
+        r#"    <geom type="capsule" size="0.005" contype="0" conaffinity="0" rgba="0.3 0.5 0.8 1"/>"#
+    );
+    let _ = writeln!(w, "  </default>");
+    let _ = writeln!(w, "  <worldbody>");
+    for (p, def) in mech.points.iter().enumerate() {
+        if let PointKind::Ground { at } = def.kind {
+            let _ = writeln!(
+                w,
+                r#"    <site name="{}" pos="{}" size="0.008"/>"#,
+                point_name(p),
+                vec3(at)
+            );
+        }
+    }
+
+    // Bodies, nested: write each body with its children, depth first.
+    fn write_body(
+        w: &mut String,
+        tree: &SpanningTree,
+        j: usize,
+        depth: usize,
+        ctx: &dyn Fn(&mut String, usize, usize),
+    ) {
+        ctx(w, j, depth);
+        let body = tree.joints[j].body;
+        for (k, child) in tree.joints.iter().enumerate() {
+            if child.parent == Some(body) {
+                write_body(w, tree, k, depth + 1, ctx);
+            }
+        }
+        let _ = writeln!(w, "{}</body>", "  ".repeat(depth));
+    }
+    // The footplate's site goes on the first body of the tree that carries it.
+    let foot_joint = tree
+        .joints
+        .iter()
+        .position(|t| mech.links[t.body].points.contains(&mech.footplate));
+    let open = |w: &mut String, j: usize, depth: usize| {
+        let ind = "  ".repeat(depth);
+        let TreeJoint {
+            body,
+            parent,
+            point,
+        } = tree.joints[j];
+        let link = &mech.links[body];
+        let (o, th) = frame(body);
+        let (po, pth) = parent.map_or(([0.0, 0.0], 0.0), frame);
+        let (s, c) = pth.sin_cos();
+        let d = [o[0] - po[0], o[1] - po[1]];
+        let rel = [c * d[0] + s * d[1], -s * d[0] + c * d[1]];
+        let half = 0.5 * (th - pth);
+        let _ = writeln!(
+            w,
+            r#"{ind}<body name="{}" pos="{}" quat="{} 0 0 {}">"#,
+            names[body],
+            vec3(rel),
+            num(half.cos()),
+            num(half.sin())
+        );
+        let length = link
+            .local
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max);
+        let (m, com, izz, note) = inertial(link, total_mass, length);
+        if let Some(note) = note {
+            let _ = writeln!(w, "{ind}  <!-- {note} -->");
+        }
+        let _ = writeln!(
+            w,
+            r#"{ind}  <inertial pos="{}" mass="{}" diaginertia="{} {} {}"/>"#,
+            vec3(com),
+            num(m),
+            num(izz),
+            num(izz),
+            num(izz)
+        );
+        let jpos = vec3(local_of(body, point));
+        if j == 0 {
+            let _ = writeln!(
+                w,
+                r#"{ind}  <joint name="q" type="hinge" pos="{jpos}" axis="0 0 1" ref="{}"/>"#,
+                num(pose.q)
+            );
+        } else {
+            let _ = writeln!(
+                w,
+                r#"{ind}  <joint name="{}_{}" type="hinge" pos="{jpos}" axis="0 0 1"/>"#,
+                point_name(point),
+                names[body]
+            );
+        }
+        for k in 1..link.points.len() {
+            let (a, b) = (link.local[0], link.local[k]);
+            if (b[0] - a[0]).hypot(b[1] - a[1]) > 1e-9 {
+                let _ = writeln!(w, r#"{ind}  <geom fromto="{} {}"/>"#, vec3(a), vec3(b));
+            }
+        }
+        if foot_joint == Some(j) {
+            let _ = writeln!(
+                w,
+                r#"{ind}  <site name="{}" pos="{}" size="0.01"/>"#,
+                point_name(mech.footplate),
+                vec3(local_of(body, mech.footplate))
+            );
+        }
+    };
+    for (j, t) in tree.joints.iter().enumerate() {
+        if t.parent.is_none() {
+            write_body(w, &tree, j, 2, &open);
+        }
+    }
+    let _ = writeln!(w, "  </worldbody>");
+    if !tree.connects.is_empty() {
+        let _ = writeln!(w, "  <equality>");
+        for (k, cn) in tree.connects.iter().enumerate() {
+            let dup = tree.connects.iter().filter(|o| o.point == cn.point).count() > 1;
+            let name = if dup {
+                format!("{}_{k}", point_name(cn.point))
+            } else {
+                point_name(cn.point)
+            };
+            let body2 = cn.body2.map_or("world".to_string(), |b| names[b].clone());
+            let _ = writeln!(
+                w,
+                r#"    <connect name="{name}" body1="{}" body2="{body2}" anchor="{}"/>"#,
+                names[cn.body1],
+                vec3(local_of(cn.body1, cn.point))
+            );
+        }
+        let _ = writeln!(w, "  </equality>");
+    }
+    let _ = writeln!(w, "  <actuator>");
+    let _ = writeln!(w, r#"    <motor name="tau" joint="q" gear="1"/>"#);
+    let _ = writeln!(w, "  </actuator>");
+    let _ = writeln!(w, "</mujoco>");
+    Ok(x)
+}
+
+/// [`to_mjcf`] of `model` in its pose at `q0` (rad).
+///
+/// # Errors
+/// The model's own when it cannot close at `q0`, else those of [`to_mjcf`].
+pub fn export(model: &dyn crate::Model, q0: f64) -> Result<String, ExportError> {
+    let pose = model.pose(q0)?;
+    Ok(to_mjcf(&model.mechanism(), &pose)?)
+}
+
+/// Why [`export`] failed.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum ExportError {
+    #[error(transparent)]
+    Pose(#[from] crate::LinkageError),
+    #[error(transparent)]
+    Mjcf(#[from] MjcfError),
+}
