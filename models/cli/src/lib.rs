@@ -5,9 +5,11 @@
 //! `run(model, &args, out)` function that writes to `out`; [`Command`] lists them. To add a
 //! subcommand (e.g. `study`), add a module, a variant to [`Command`] and an arm to [`run`].
 
+pub mod export;
 pub mod ik;
 pub mod list;
 pub mod registry;
+pub mod simulate;
 pub mod source;
 pub mod study;
 pub mod table;
@@ -16,6 +18,7 @@ use clap::{Parser, Subcommand};
 use linkage_sim::Model;
 pub use registry::{all, by_name, cli_name};
 use std::io::{self, Write};
+use std::path::Path;
 use std::process::ExitCode;
 
 /// The model used when `--model` is not given.
@@ -48,6 +51,11 @@ pub enum Command {
     Models,
     /// Print the generated code of the model and its operation counts.
     Source,
+    /// Integrate the model from a given state under a constant input torque (default 0: a free
+    /// swing); CSV t,q,qd (s, rad, rad/s).
+    Simulate(simulate::Args),
+    /// Write the model in another program's format.
+    Export(export::Args),
 }
 
 /// A failure of a subcommand.
@@ -137,6 +145,21 @@ pub fn run(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Models => list::run(out),
         Command::Source => source::run(model, out),
         Command::Study(args) => study::run(model, args, out),
+        Command::Simulate(args) => simulate::run(model, args, out),
+        Command::Export(args) => export::run(model, args, out),
+    }
+}
+
+/// Writes `bytes` to `path` atomically (temporary file, then rename), or to `out` without a path.
+pub fn write_output(
+    path: Option<&Path>,
+    bytes: &[u8],
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
+    match path {
+        Some(p) => linkage_study::report::write_atomic(p, bytes)
+            .map_err(|e| CliError::Failed(e.to_string())),
+        None => Ok(out.write_all(bytes)?),
     }
 }
 

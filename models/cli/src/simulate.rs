@@ -1,0 +1,129 @@
+//! `linkage simulate`: a free swing (or a constant input torque) from a given state, integrated
+//! with the study's simulator, as CSV `t,q,qd`.
+
+use super::{parse_finite, CliError};
+use linkage_sim::{simulate, Constant, ConstantTorque, Model, NoForce, SimConfig};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// The Runge-Kutta step the output samples are divided into, s (at most). RK4's global error
+/// goes as `(w h)^4`: with the models' swing frequencies (w up to ~20 rad/s) a 1e-5 s step
+/// leaves it near rounding over seconds, far below the 1e-6 rad that `tests/mujoco/check.py`
+/// allows against MuJoCo; it is also the timestep MuJoCo runs with there, so both sides
+/// integrate on the same grid. One simulated second costs 1e5 steps, about 40 ms.
+pub const MAX_STEP: f64 = 1e-5;
+
+/// More output rows than this is almost certainly a mistyped `--rate` or `--duration` (each row
+/// holds a full log sample in memory until written).
+pub const MAX_ROWS: f64 = 2e6;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub start: StartAngle,
+    /// Initial crank rate, rad/s.
+    #[arg(long, default_value_t = 0.0, value_name = "RAD_PER_S", allow_negative_numbers = true,
+          value_parser = parse_finite)]
+    pub qd0: f64,
+    /// Simulated time, s (>= 0).
+    #[arg(long, default_value_t = 1.0, value_name = "S", allow_negative_numbers = true,
+          value_parser = parse_non_negative)]
+    pub duration: f64,
+    /// Constant input torque, N m (0: a free swing).
+    #[arg(long, default_value_t = 0.0, value_name = "NM", allow_negative_numbers = true,
+          value_parser = parse_finite)]
+    pub torque: f64,
+    /// Output rate, Hz (> 0).
+    #[arg(long, default_value_t = 1000.0, value_name = "HZ", allow_negative_numbers = true,
+          value_parser = parse_positive)]
+    pub rate: f64,
+    /// Write the CSV to this file (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// The starting crank angle, `--q0-deg D` or `--q0 Q` (default 0).
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct StartAngle {
+    /// Initial crank angle, degrees.
+    #[arg(long = "q0-deg", value_name = "DEG", allow_negative_numbers = true,
+          value_parser = parse_finite, conflicts_with = "q0")]
+    pub q0_deg: Option<f64>,
+    /// Initial crank angle, radians.
+    #[arg(long, value_name = "RAD", allow_negative_numbers = true, value_parser = parse_finite)]
+    pub q0: Option<f64>,
+}
+
+impl StartAngle {
+    /// The angle in radians.
+    pub fn radians(&self) -> f64 {
+        match (self.q0, self.q0_deg) {
+            (Some(q), _) => q,
+            (None, Some(d)) => d.to_radians(),
+            (None, None) => 0.0,
+        }
+    }
+}
+
+/// clap value parser: a finite number >= 0.
+pub fn parse_non_negative(s: &str) -> Result<f64, String> {
+    let v = parse_finite(s)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is negative"))
+    }
+}
+
+/// clap value parser: a finite number > 0.
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let v = parse_finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not positive"))
+    }
+}
+
+/// Runs the simulation and writes `t,q,qd` rows (s, rad, rad/s).
+pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+    let rows = args.duration * args.rate;
+    if rows > MAX_ROWS {
+        return Err(CliError::Usage(format!(
+            "--duration {} s at --rate {} Hz is {rows} rows, more than {MAX_ROWS}",
+            args.duration, args.rate
+        )));
+    }
+    let q0 = args.start.radians();
+    let period = 1.0 / args.rate;
+    let substeps = ((period / MAX_STEP) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    let config = SimConfig {
+        control_rate: args.rate,
+        substeps,
+        duration: Some(args.duration),
+        initial: Some((q0, args.qd0)),
+        ..SimConfig::default()
+    };
+    // The reference is never used by a constant torque; it only has to last the run.
+    let hold =
+        Constant::new(q0, args.duration + 1.0).map_err(|e| CliError::Failed(e.to_string()))?;
+    let log = simulate(
+        model,
+        &mut ConstantTorque(args.torque),
+        &hold,
+        &NoForce,
+        &config,
+    )
+    .map_err(|e| CliError::Failed(format!("{}: {e}", model.name())))?;
+    let mut csv = Vec::with_capacity(40 * log.len() + 16);
+    writeln!(csv, "t,q,qd")?;
+    for s in &log {
+        super::table::write_number(&mut csv, s.t)?;
+        write!(csv, ",")?;
+        super::table::write_number(&mut csv, s.q)?;
+        write!(csv, ",")?;
+        super::table::write_number(&mut csv, s.qd)?;
+        writeln!(csv)?;
+    }
+    super::write_output(args.out.as_deref(), &csv, out)
+}
