@@ -287,7 +287,8 @@ fn inertial(
     length: f64,
 ) -> (f64, [f64; 2], f64, Option<&'static str>) {
     let (m, c, i) = (link.mass(), link.com(), link.inertia());
-    let tiny = MASSLESS_FRACTION * total_mass.max(1.0);
+    // (1e-9 kg if the whole mechanism is massless, which no simulator can run anyway.)
+    let tiny = MASSLESS_FRACTION * if total_mass > 0.0 { total_mass } else { 1.0 };
     let spread = |m: f64| m * (length * length).max(1e-6) / 12.0;
     if m <= 0.0 {
         (
@@ -540,4 +541,332 @@ pub enum ExportError {
     Pose(#[from] crate::LinkageError),
     #[error(transparent)]
     Mjcf(#[from] MjcfError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_models::{gait_trainer, FourBarModel, G};
+    use crate::Model;
+    use std::collections::BTreeMap;
+
+    /// One XML element: name, attributes, children.
+    #[derive(Debug)]
+    struct El {
+        name: String,
+        attrs: BTreeMap<String, String>,
+        children: Vec<El>,
+    }
+
+    impl El {
+        fn attr(&self, k: &str) -> &str {
+            self.attrs
+                .get(k)
+                .unwrap_or_else(|| panic!("<{}> has no {k}: {self:?}", self.name))
+        }
+        fn nums(&self, k: &str) -> Vec<f64> {
+            self.attr(k)
+                .split_whitespace()
+                .map(|v| v.parse().unwrap())
+                .collect()
+        }
+        fn all<'a>(&'a self, name: &str, out: &mut Vec<&'a El>) {
+            if self.name == name {
+                out.push(self);
+            }
+            for c in &self.children {
+                c.all(name, out);
+            }
+        }
+        fn find(&self, name: &str) -> Vec<&El> {
+            let mut v = Vec::new();
+            self.all(name, &mut v);
+            v
+        }
+    }
+
+    /// A strict parser for the subset of XML the writer emits (elements, double-quoted
+    /// attributes, comments, no text): panics on anything malformed, e.g. an unclosed or
+    /// mismatched tag, a duplicate attribute, an unescaped `<` or `&` in a value.
+    fn parse(xml: &str) -> El {
+        let mut stack = vec![El {
+            name: "#document".into(),
+            attrs: BTreeMap::new(),
+            children: Vec::new(),
+        }];
+        let mut rest = xml.trim();
+        while !rest.is_empty() {
+            assert!(rest.starts_with('<'), "text outside a tag: {rest:.40}");
+            if let Some(r) = rest.strip_prefix("<!--") {
+                let end = r.find("-->").expect("unclosed comment");
+                assert!(!r[..end].contains("--"), "`--` inside a comment");
+                rest = r[end + 3..].trim_start();
+                continue;
+            }
+            let end = rest.find('>').expect("unclosed tag");
+            let tag = &rest[1..end];
+            rest = rest[end + 1..].trim_start();
+            if let Some(name) = tag.strip_prefix('/') {
+                let el = stack.pop().unwrap();
+                assert_eq!(el.name, name, "mismatched closing tag");
+                stack
+                    .last_mut()
+                    .expect("a closing tag too many")
+                    .children
+                    .push(el);
+                continue;
+            }
+            let (body, empty) = match tag.strip_suffix('/') {
+                Some(b) => (b, true),
+                None => (tag, false),
+            };
+            let (name, mut attrs_text) = body.split_once(' ').unwrap_or((body, ""));
+            assert!(
+                !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric()),
+                "bad tag name {name:?}"
+            );
+            let mut attrs = BTreeMap::new();
+            loop {
+                attrs_text = attrs_text.trim_start();
+                if attrs_text.is_empty() {
+                    break;
+                }
+                let (k, r) = attrs_text.split_once("=\"").expect("attribute without =\"");
+                let (v, r) = r.split_once('"').expect("unterminated attribute");
+                assert!(!v.contains('<'), "`<` in an attribute");
+                assert!(
+                    v.split('&').skip(1).all(|s| ["amp;", "lt;", "gt;", "quot;"]
+                        .iter()
+                        .any(|e| s.starts_with(e))),
+                    "a bare `&` in {v:?}"
+                );
+                assert!(
+                    attrs.insert(k.to_string(), v.to_string()).is_none(),
+                    "duplicate {k}"
+                );
+                attrs_text = r;
+            }
+            let el = El {
+                name: name.into(),
+                attrs,
+                children: Vec::new(),
+            };
+            if empty {
+                stack.last_mut().unwrap().children.push(el);
+            } else {
+                stack.push(el);
+            }
+        }
+        assert_eq!(
+            stack.len(),
+            1,
+            "unclosed elements: {:?}",
+            stack.last().unwrap().name
+        );
+        let mut doc = stack.pop().unwrap();
+        assert_eq!(doc.children.len(), 1, "one root element");
+        doc.children.pop().unwrap()
+    }
+
+    /// World frames (origin, angle) of every body, from the nesting of pos and quat.
+    fn world_frames(el: &El, parent: ([f64; 2], f64), out: &mut BTreeMap<String, ([f64; 2], f64)>) {
+        for b in el.children.iter().filter(|c| c.name == "body") {
+            let p = b.nums("pos");
+            let quat = b.nums("quat");
+            assert_eq!(p[2], 0.0);
+            assert_eq!((quat[1], quat[2]), (0.0, 0.0), "a rotation about z only");
+            let (s, c) = parent.1.sin_cos();
+            let o = [
+                parent.0[0] + c * p[0] - s * p[1],
+                parent.0[1] + s * p[0] + c * p[1],
+            ];
+            let th = parent.1 + 2.0 * quat[3].atan2(quat[0]);
+            out.insert(b.attr("name").to_string(), (o, th));
+            world_frames(b, (o, th), out);
+        }
+    }
+
+    fn apply(f: ([f64; 2], f64), local: &[f64]) -> [f64; 2] {
+        let (s, c) = f.1.sin_cos();
+        [
+            f.0[0] + c * local[0] - s * local[1],
+            f.0[1] + s * local[0] + c * local[1],
+        ]
+    }
+
+    fn close(a: [f64; 2], b: [f64; 2], tol: f64) -> bool {
+        (a[0] - b[0]).hypot(a[1] - b[1]) < tol
+    }
+
+    #[test]
+    fn the_four_bar_exports_as_a_tree_with_one_connect_and_its_numbers() {
+        let model = FourBarModel::default();
+        let mech = model.mechanism();
+        for q0 in [0.0, 0.7, -2.5, 3.1] {
+            let pose = Model::pose(&model, q0).unwrap();
+            let xml = export(&model, q0).unwrap();
+            let root = parse(&xml);
+            assert_eq!(root.name, "mujoco");
+            let option = &root.find("option")[0];
+            assert_eq!(option.nums("gravity"), [0.0, -G, 0.0]);
+            assert_eq!(option.attr("integrator"), "RK4");
+            assert_eq!(option.nums("timestep"), [TIMESTEP]);
+            assert_eq!(root.find("flag")[0].attr("contact"), "disable");
+
+            // One body per link, the crank and the rocker on the world, the coupler on the crank.
+            let bodies = root.find("body");
+            assert_eq!(bodies.len(), mech.links.len());
+            let world = &root.find("worldbody")[0];
+            let on_world: Vec<&str> = world
+                .children
+                .iter()
+                .filter(|c| c.name == "body")
+                .map(|b| b.attr("name"))
+                .collect();
+            assert_eq!(on_world, ["crank", "rocker"]);
+            let crank = bodies.iter().find(|b| b.attr("name") == "crank").unwrap();
+            assert_eq!(crank.find("body")[1].attr("name"), "coupler");
+
+            // Hinges about z, one per body; the crank's is "q" with ref = q0.
+            let joints = root.find("joint");
+            assert_eq!(joints.len(), mech.links.len());
+            for j in &joints {
+                assert_eq!(j.attr("type"), "hinge");
+                assert_eq!(j.nums("axis"), [0.0, 0.0, 1.0]);
+            }
+            assert_eq!(joints[0].attr("name"), "q");
+            assert_eq!(joints[0].nums("ref"), [q0]);
+            assert!(joints[1..].iter().all(|j| !j.attrs.contains_key("ref")));
+            let motors = root.find("motor");
+            assert_eq!(motors.len(), 1);
+            assert_eq!(motors[0].attr("joint"), "q");
+
+            // Every point of every link where the pose has it, every joint at its pin.
+            let mut frames = BTreeMap::new();
+            world_frames(world, ([0.0, 0.0], 0.0), &mut frames);
+            for (l, link) in mech.links.iter().enumerate() {
+                let f = frames[link.name];
+                assert!((f.1 - pose.link_angles[l]).abs() < 1e-12);
+                for (k, &p) in link.points.iter().enumerate() {
+                    assert!(close(apply(f, &link.local[k]), pose.points[p], 1e-12));
+                }
+                let body = bodies.iter().find(|b| b.attr("name") == link.name).unwrap();
+                let inertial = body.children.iter().find(|c| c.name == "inertial").unwrap();
+                assert_eq!(inertial.nums("mass"), [link.mass()]);
+                let c = inertial.nums("pos");
+                assert_eq!([c[0], c[1], c[2]], [link.com()[0], link.com()[1], 0.0]);
+                let i = inertial.nums("diaginertia");
+                assert_eq!(i[2], link.inertia());
+                assert!(i[0] > 0.0 && i[1] > 0.0 && i[0] + i[1] >= i[2] && i[0] + i[2] >= i[1]);
+                let joint = body.children.iter().find(|c| c.name == "joint").unwrap();
+                let at = apply(f, &joint.nums("pos"));
+                let pivot = match link.name {
+                    "crank" => "O0",
+                    "coupler" => "O1",
+                    _ => "O4",
+                };
+                assert!(close(
+                    at,
+                    pose.points[mech.point_index(pivot).unwrap()],
+                    1e-12
+                ));
+            }
+
+            // The pin O2 between coupler and rocker is the one connect, anchored at O2.
+            let connects = root.find("connect");
+            assert_eq!(connects.len(), 1);
+            let cn = connects[0];
+            assert_eq!(
+                (cn.attr("name"), cn.attr("body1"), cn.attr("body2")),
+                ("O2", "coupler", "rocker")
+            );
+            let o2 = pose.points[mech.point_index("O2").unwrap()];
+            assert!(close(
+                apply(frames["coupler"], &cn.nums("anchor")),
+                o2,
+                1e-12
+            ));
+            assert_eq!(cn.nums("anchor")[2], 0.0);
+
+            // The footplate's site on the coupler, named after its point.
+            let sites: Vec<&El> = root
+                .find("site")
+                .into_iter()
+                .filter(|s| s.attr("name") == "O3")
+                .collect();
+            assert_eq!(sites.len(), 1);
+            let o3 = pose.points[mech.footplate];
+            assert!(close(
+                apply(frames["coupler"], &sites[0].nums("pos")),
+                o3,
+                1e-12
+            ));
+        }
+    }
+
+    #[test]
+    fn a_massless_link_and_a_point_mass_get_small_stand_ins() {
+        let model = FourBarModel::default();
+        let pose = Model::pose(&model, 0.3).unwrap();
+        let mut mech = gait_trainer();
+        let total: f64 = mech.links.iter().map(LinkDef::mass).sum();
+        mech.links[2].masses.clear();
+        mech.links[0].masses[0].inertia = 0.0;
+        let root = parse(&to_mjcf(&mech, &pose).unwrap());
+        let inertial = |name: &str| {
+            let b = root
+                .find("body")
+                .into_iter()
+                .find(|b| b.attr("name") == name)
+                .unwrap();
+            let i = b.children.iter().find(|c| c.name == "inertial").unwrap();
+            (i.nums("mass")[0], i.nums("diaginertia"))
+        };
+        let (m, i) = inertial("rocker");
+        let left: f64 = mech.links.iter().map(LinkDef::mass).sum();
+        assert!(left < total);
+        assert_eq!(m, MASSLESS_FRACTION * left);
+        assert!(i.iter().all(|&v| v > 0.0 && v < 1e-9));
+        let (m, i) = inertial("crank");
+        assert_eq!(m, 7.7);
+        assert!(i.iter().all(|&v| v > 0.0 && v < 1e-9 * 7.7));
+        assert!(to_mjcf(&mech, &pose)
+            .unwrap()
+            .contains("massless in the model"));
+    }
+
+    #[test]
+    fn the_tree_hangs_the_crank_on_the_world_and_counts_one_degree_of_freedom() {
+        let mech = gait_trainer();
+        let tree = spanning_tree(&mech).unwrap();
+        assert_eq!(
+            tree.joints[0],
+            TreeJoint {
+                body: mech.crank_link(),
+                parent: None,
+                point: mech.point_index("O0").unwrap()
+            }
+        );
+        assert_eq!(tree.joints.len(), 3);
+        assert_eq!(tree.connects.len(), 1);
+        // A link on no shared point cannot be joined to anything.
+        let mut broken = mech.clone();
+        broken.links[2].points = vec![broken.points.len() - 1];
+        broken.links[2].local = vec![[0.0, 0.0]];
+        assert!(spanning_tree(&broken).is_err());
+        // A pose of another mechanism is refused.
+        let pose = Model::pose(&FourBarModel::default(), 0.0).unwrap();
+        let mut short = pose.clone();
+        short.points.pop();
+        assert!(matches!(
+            to_mjcf(&mech, &short),
+            Err(MjcfError::PoseMismatch { .. })
+        ));
+        let mut nan = pose;
+        nan.points[1][0] = f64::NAN;
+        assert!(matches!(
+            to_mjcf(&mech, &nan),
+            Err(MjcfError::NonFinite { .. })
+        ));
+    }
 }
