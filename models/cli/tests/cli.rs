@@ -224,3 +224,268 @@ fn source_prints_generated_code() {
     let other = stdout(&["source", "--model", "drag-link"]);
     assert!(other.contains("fn terms") && other.contains("DragLink"));
 }
+
+/// A fresh directory under the system temp dir, removed on drop.
+struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    fn new(tag: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("linkage-cli-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// `t,q,qd` rows of `linkage simulate`.
+fn swing(args: &[&str]) -> Vec<[f64; 3]> {
+    let text = stdout(args);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,q,qd"));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            assert_eq!(v.len(), 3, "{l}");
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn simulate_defaults_are_a_one_second_free_swing_from_rest_at_1_khz() {
+    let rows = swing(&["simulate"]);
+    assert_eq!(rows.len(), 1001);
+    assert_eq!(rows[0], [0.0, 0.0, 0.0]);
+    for (k, r) in rows.iter().enumerate() {
+        assert!((r[0] - k as f64 * 1e-3).abs() < 1e-12, "{r:?}");
+    }
+    assert_eq!(rows[1000][0], 1.0);
+    // It really swings (gravity pulls the crank down from q = 0).
+    assert!(rows.iter().any(|r| r[2].abs() > 1.0));
+    // Options: start angle in degrees or radians, rate, duration, torque.
+    let deg = swing(&[
+        "simulate",
+        "--q0-deg",
+        "90",
+        "--duration",
+        "0.01",
+        "--rate",
+        "500",
+    ]);
+    assert_eq!(deg.len(), 6);
+    assert_eq!(deg[0][1], 90f64.to_radians());
+    let rad = swing(&[
+        "simulate",
+        "--q0",
+        "1.5707963267948966",
+        "--duration",
+        "0.01",
+        "--rate",
+        "500",
+    ]);
+    assert_eq!(deg, rad);
+    let zero = swing(&["simulate", "--duration", "0"]);
+    assert_eq!(zero, [[0.0, 0.0, 0.0]]);
+    let pushed = swing(&["simulate", "--torque", "50", "--duration", "0.1"]);
+    let free = swing(&["simulate", "--duration", "0.1"]);
+    assert!(pushed[100][1] > free[100][1] + 0.01);
+    let spun = swing(&["simulate", "--qd0", "-3", "--duration", "0.001"]);
+    assert_eq!(spun[0][2], -3.0);
+    assert!(spun[1][1] < -0.002);
+}
+
+#[test]
+fn simulate_keeps_the_energy_of_a_free_swing() {
+    // Every model, from rest at 30 deg and from 120 deg at 5 rad/s, 2 s: RK4 at 1e-5 s keeps
+    // T + P (from Model::terms at the CSV's q and qd, which read back exactly) to well below
+    // 1e-9 J (1e-12 J seen); tolerance 1e-8 J, against energy swings of order 1-10 J.
+    for model in linkage_cli::all() {
+        let name = linkage_cli::cli_name(model.as_ref());
+        for (q0, qd0) in [("30", "0"), ("120", "5")] {
+            let rows = swing(&[
+                "--model",
+                &name,
+                "simulate",
+                "--q0-deg",
+                q0,
+                "--qd0",
+                qd0,
+                "--duration",
+                "2",
+            ]);
+            let energy = |r: &[f64; 3]| {
+                let t = model.terms(r[1], r[2]).unwrap();
+                t.kinetic + t.potential
+            };
+            let e0 = energy(&rows[0]);
+            let drift = rows
+                .iter()
+                .map(|r| (energy(r) - e0).abs())
+                .fold(0.0, f64::max);
+            let swing = rows
+                .iter()
+                .map(|r| model.terms(r[1], r[2]).unwrap().kinetic)
+                .fold(0.0, f64::max);
+            assert!(drift < 1e-8, "{name} from {q0} deg: drift {drift} J");
+            assert!(swing > 0.1, "{name} hardly moves: {swing} J");
+        }
+    }
+}
+
+#[test]
+fn simulate_writes_the_same_csv_to_out_atomically() {
+    let dir = Scratch::new("simulate");
+    let path = dir.0.join("swing.csv");
+    let p = path.to_str().unwrap();
+    let printed = stdout(&["simulate", "--duration", "0.05"]);
+    assert_eq!(stdout(&["simulate", "--duration", "0.05", "--out", p]), "");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), printed);
+    // Only the file: no temporary left next to it.
+    assert_eq!(std::fs::read_dir(&dir.0).unwrap().count(), 1);
+    // A directory that does not exist: an error naming the path, nothing written.
+    let missing = dir.0.join("no/such/dir/swing.csv");
+    let err = fails(&["simulate", "--out", missing.to_str().unwrap()]);
+    assert!(err.contains("no/such/dir"), "{err}");
+}
+
+#[test]
+fn simulate_rejects_a_non_finite_start_angle() {
+    for (flag, value) in [("--q0", "nan"), ("--q0", "inf"), ("--q0-deg", "x")] {
+        let err = fails(&["simulate", flag, value]);
+        assert!(
+            err.contains(flag) && err.contains(value),
+            "{flag} {value}: {err}"
+        );
+    }
+    // (`-inf` after a space reads as a flag to clap, which says so; with `=` it is a value.)
+    let err = fails(&["simulate", "--q0-deg=-inf"]);
+    assert!(
+        err.contains("--q0-deg") && err.contains("-inf") && err.contains("not a finite"),
+        "{err}"
+    );
+}
+
+#[test]
+fn simulate_rejects_a_non_finite_rate_torque_or_initial_speed() {
+    for flag in ["--qd0", "--torque", "--duration", "--rate"] {
+        for value in ["NaN", "inf", "1e999"] {
+            let err = fails(&["simulate", flag, value]);
+            assert!(
+                err.contains(flag) && err.contains(value),
+                "{flag} {value}: {err}"
+            );
+        }
+    }
+}
+
+#[test]
+fn simulate_rejects_a_negative_duration() {
+    let err = fails(&["simulate", "--duration", "-0.5"]);
+    assert!(
+        err.contains("--duration") && err.contains("-0.5") && err.contains("negative"),
+        "{err}"
+    );
+}
+
+#[test]
+fn simulate_rejects_a_rate_that_is_not_positive() {
+    for value in ["0", "-1000", "-0"] {
+        let err = fails(&["simulate", "--rate", value]);
+        assert!(
+            err.contains("--rate") && err.contains(value) && err.contains("not positive"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn simulate_rejects_both_start_angles() {
+    let err = fails(&["simulate", "--q0", "0.1", "--q0-deg", "5"]);
+    assert!(err.contains("--q0") && err.contains("--q0-deg"), "{err}");
+    let err = fails(&["export", "mjcf", "--q0-deg", "5", "--q0", "0.1"]);
+    assert!(err.contains("--q0") && err.contains("--q0-deg"), "{err}");
+}
+
+#[test]
+fn simulate_rejects_too_many_rows() {
+    let err = fails(&["simulate", "--duration", "3600", "--rate", "1e6"]);
+    assert!(
+        err.contains("--duration") && err.contains("--rate"),
+        "{err}"
+    );
+}
+
+#[test]
+fn export_mjcf_writes_every_model_with_its_bodies_connects_and_start() {
+    for model in linkage_cli::all() {
+        let name = linkage_cli::cli_name(model.as_ref());
+        let mech = model.mechanism();
+        for (flag, value, q0) in [("--q0-deg", "0", 0.0), ("--q0", "2", 2.0)] {
+            let xml = stdout(&["--model", &name, "export", "mjcf", flag, value]);
+            assert!(
+                xml.starts_with(&format!("<mujoco model=\"{}\">", model.name())),
+                "{xml}"
+            );
+            assert!(xml.trim_end().ends_with("</mujoco>"));
+            assert_eq!(xml.matches("<body ").count(), mech.links.len(), "{name}");
+            assert_eq!(xml.matches("</body>").count(), mech.links.len(), "{name}");
+            assert_eq!(xml.matches("<joint ").count(), mech.links.len(), "{name}");
+            // Every model is a single loop: links - 2 connects = 1 degree of freedom.
+            assert_eq!(
+                xml.matches("<connect ").count(),
+                (mech.links.len() - 1) / 2,
+                "{name}"
+            );
+            assert!(
+                xml.contains(&format!(
+                    "<joint name=\"q\" type=\"hinge\" pos=\"0 0 0\" axis=\"0 0 1\" ref=\"{q0}\"/>"
+                )),
+                "{xml}"
+            );
+            assert!(xml.contains(&format!("<site name=\"{}\"", model.footplate_name())));
+            assert!(xml.contains(&format!("gravity=\"0 {} 0\"", -mech.gravity)));
+            assert!(xml.contains("<motor name=\"tau\" joint=\"q\""));
+            for l in &mech.links {
+                assert!(
+                    xml.contains(&format!("<body name=\"{}\"", l.name)),
+                    "{name}: {}",
+                    l.name
+                );
+                assert!(
+                    xml.contains(&format!("mass=\"{}\"", l.mass())),
+                    "{name}: {}",
+                    l.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn export_mjcf_to_out_and_its_errors() {
+    let dir = Scratch::new("export");
+    let path = dir.0.join("model.xml");
+    let printed = stdout(&["export", "mjcf", "--q0-deg", "45"]);
+    assert_eq!(
+        stdout(&[
+            "export",
+            "mjcf",
+            "--q0-deg",
+            "45",
+            "--out",
+            path.to_str().unwrap()
+        ]),
+        ""
+    );
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), printed);
+    let err = fails(&["export", "mjcf", "--q0", "nan"]);
+    assert!(err.contains("--q0") && err.contains("nan"), "{err}");
+    let err = fails(&["export", "urdf"]);
+    assert!(err.contains("urdf"), "{err}");
+}
