@@ -304,7 +304,8 @@ fn simulate_defaults_are_a_one_second_free_swing_from_rest_at_1_khz() {
 fn simulate_keeps_the_energy_of_a_free_swing() {
     // Every model, from rest at 30 deg and from 120 deg at 5 rad/s, 2 s: RK4 at 1e-5 s keeps
     // T + P (from Model::terms at the CSV's q and qd, which read back exactly) to well below
-    // 1e-9 J (1e-12 J seen); tolerance 1e-8 J, against energy swings of order 1-10 J.
+    // 1e-9 J (4e-14 to 6.4e-12 J seen over the models); tolerance 1e-8 J, against energy
+    // swings of order 1-10 J.
     for model in linkage_cli::all() {
         let name = linkage_cli::cli_name(model.as_ref());
         for (q0, qd0) in [("30", "0"), ("120", "5")] {
