@@ -88,3 +88,71 @@ pub fn assembly(model: &Model, derivation: &Derivation) -> syn::Result<()> {
     };
     Err(syn::Error::new(point.name.span(), message))
 }
+
+/// Fails when a dynamics term is not finite at a sampled crank angle (with `qd = 1` and every
+/// parameter at its default) where every closure guard passes: the generated code would return
+/// NaN or infinity there instead of `NoClosure`. This happens for numbers too large for `f64`
+/// once squared (`1e300`) or for a direction of zero length (a rigid point or a centre of mass
+/// `(along, across)` measured along a segment whose two ends coincide).
+pub fn finite_terms(model: &Model, derivation: &Derivation) -> syn::Result<()> {
+    let (g, d) = (&derivation.dyn_graph, &derivation.dynamics);
+    let names = [
+        "d11",
+        "dd11",
+        "c11",
+        "g",
+        "P",
+        "T",
+        "footplate x",
+        "footplate y",
+        "J x",
+        "J y",
+        "dJ/dq x",
+        "dJ/dq y",
+    ];
+    let roots = [
+        d.d11,
+        d.dd11,
+        d.c11,
+        d.gravity,
+        d.potential,
+        d.kinetic,
+        d.footplate[0],
+        d.footplate[1],
+        d.jacobian[0],
+        d.jacobian[1],
+        d.jacobian_dq[0],
+        d.jacobian_dq[1],
+    ];
+    let guards = &d.kin.guards;
+    let mut outputs: Vec<_> = guards.iter().map(|gd| gd.value).collect();
+    outputs.extend(roots);
+    let mut vars = vec![0.0, 1.0];
+    vars.extend(model.params.iter().map(|p| p.default));
+    for i in 0..SAMPLES {
+        vars[0] = i as f64 * std::f64::consts::TAU / SAMPLES as f64;
+        let v = eval(g, &outputs, &vars);
+        let closes = guards.iter().zip(&v).all(|(gd, &x)| match gd.kind {
+            GuardKind::Positive => x > 0.0,
+            GuardKind::NonNegative => x >= 0.0,
+            GuardKind::Near { .. } => unreachable!("forward kinematics has no arc guards"),
+        });
+        if !closes {
+            continue;
+        }
+        let terms = &v[guards.len()..];
+        if let Some(k) = terms.iter().position(|x| !x.is_finite()) {
+            return Err(syn::Error::new(
+                model.name.span(),
+                format!(
+                    "the dynamics of model `{}` are not finite: {} = {} at q = {} deg with every parameter at its default; a number is too large, or a rigid point or a centre of mass is measured along a segment of zero length",
+                    model.name,
+                    names[k],
+                    terms[k],
+                    round_for_display((vars[0]).to_degrees()),
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

@@ -39,10 +39,12 @@ pub fn expand(input: TokenStream) -> TokenStream {
         .collect()
 }
 
-/// parse -> model -> derive -> check: the validated model and its derivation.
+/// parse -> model -> derive -> check (assembly, finite terms): the validated model and its
+/// derivation.
 fn lower(ast: &parse::ModelAst) -> syn::Result<(model::Model, derive::Derivation)> {
     let model = model::Model::from_ast(ast)?;
     let derivation = derive::Derivation::build(&model);
     check::assembly(&model, &derivation)?;
+    check::finite_terms(&model, &derivation)?;
     Ok((model, derivation))
 }
