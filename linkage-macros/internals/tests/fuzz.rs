@@ -641,6 +641,66 @@ fn the_models_file_itself_is_accepted_and_finite() {
     }
 }
 
+/// The fuzzer's finds, minimised: accepted models whose terms were NaN or infinite where every
+/// guard passed. `check::finite_terms` now rejects them at the model's name.
+#[test]
+fn regressions_non_finite_terms_are_rejected() {
+    let four_bar = |rigid: &str, com: &str| {
+        format!(
+            "pub M {{
+                units(length mm, angle deg, mass kg, inertia kgm2);
+                ground O0 = (0, 0);
+                ground O4 = (547.5, 330);
+                crank O1 = about O0, length 185;
+                dyad O2 = circle(O1, 438) & circle(O4, 454), right of O1 -> O4;
+                rigid O3 = from O2, {rigid} at -54 from O1 -> O2;
+                footplate O3;
+                body crank on O0-O1: mass 7.7, com at O0, inertia 0.1318;
+                body coupler on O2-O3: mass 0.8, com ({com}, 0), inertia 0.00223;
+            }}"
+        )
+    };
+    let cases = [
+        // A centre of mass measured along O2 -> O3, which have coincided: 0 / 0 in d11.
+        (four_bar("param(l3 = 0)", "88"), "d11 = NaN"),
+        // A centre of mass 1e297 m out: its squared speed overflows.
+        (four_bar("176", "1e300"), "d11 = inf"),
+    ];
+    for (text, found) in cases {
+        check_text(&text).unwrap();
+        let out = expand(TokenStream::from_str(&text).unwrap()).to_string();
+        assert!(
+            out.contains("the dynamics of model `M` are not finite"),
+            "{out}"
+        );
+        assert!(out.contains(found), "{out}");
+    }
+}
+
+/// The span check itself: `call_site` and spans of another file are caught.
+#[test]
+fn the_span_check_rejects_foreign_spans() {
+    proc_macro2::extra::invalidate_current_thread_spans();
+    let text = "pub M { ground A = (0, 0); }";
+    let input = TokenStream::from_str(text).unwrap();
+    let first = input.into_iter().next().unwrap().span();
+    assert!(check_spans(text, syn::Error::new(first, "inside"), false).is_ok());
+    let call_site = syn::Error::new(Span::call_site(), "no place");
+    assert!(check_spans(text, call_site, false).is_err());
+    // The top-level end of input is about the whole input.
+    let eof = syn::Error::new(Span::call_site(), "unexpected end of input, expected `{`");
+    assert!(check_spans(text, eof, true).is_ok());
+    // A token of a longer file, past the end of this one.
+    let long = format!("{}\n{}", " ".repeat(200), "x");
+    let far = TokenStream::from_str(&long)
+        .unwrap()
+        .into_iter()
+        .next()
+        .unwrap()
+        .span();
+    assert!(check_spans(text, syn::Error::new(far, "elsewhere"), false).is_err());
+}
+
 proptest! {
     #![proptest_config(config(2048))]
     #[test]
