@@ -16,6 +16,8 @@
 //!
 //! Case counts: the properties' defaults sum to 10 240; `PROPTEST_CASES` scales every one of
 //! them (each runs `PROPTEST_CASES * share / 256` cases, the share being its default count).
+//! Measured on the 2-core development machine with the test profile (opt-level 1): 35 s on one
+//! test thread, 24 s on two.
 
 use linkage_codegen::derive::{Derivation, GuardKind};
 use linkage_codegen::sym::{eval::eval, Graph, Id, Node};
@@ -702,7 +704,7 @@ fn the_span_check_rejects_foreign_spans() {
 }
 
 proptest! {
-    #![proptest_config(config(2048))]
+    #![proptest_config(config(4096))]
     #[test]
     fn random_token_streams(text in random_file()) {
         check_text(&text)?;
@@ -710,7 +712,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(5120))]
+    #![proptest_config(config(4096))]
     #[test]
     fn mutated_models(
         entry in 0..MODELS.len(),
@@ -738,7 +740,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(2048))]
+    #![proptest_config(config(1024))]
     #[test]
     fn models_with_bad_numbers(
         entry in 0..MODELS.len(),
