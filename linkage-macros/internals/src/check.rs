@@ -20,12 +20,7 @@ pub fn assembly(model: &Model, derivation: &Derivation) -> syn::Result<()> {
         vars[0] = angle(i);
         let v = eval(g, &values, &vars);
         for (k, gd) in kin.guards.iter().enumerate() {
-            let ok = match gd.kind {
-                GuardKind::Positive => v[k] > 0.0,
-                GuardKind::NonNegative => v[k] >= 0.0,
-                GuardKind::Near { .. } => unreachable!("forward kinematics has no arc guards"),
-            };
-            passes[k] += ok as usize;
+            passes[k] += closes(gd.kind, v[k]) as usize;
         }
     }
     let Some(k) = passes.iter().position(|&p| p == 0) else {
@@ -132,12 +127,7 @@ pub fn finite_terms(model: &Model, derivation: &Derivation) -> syn::Result<()> {
     for i in 0..SAMPLES {
         vars[0] = i as f64 * std::f64::consts::TAU / SAMPLES as f64;
         let v = eval(g, &outputs, &vars);
-        let closes = guards.iter().zip(&v).all(|(gd, &x)| match gd.kind {
-            GuardKind::Positive => x > 0.0,
-            GuardKind::NonNegative => x >= 0.0,
-            GuardKind::Near { .. } => unreachable!("forward kinematics has no arc guards"),
-        });
-        if !closes {
+        if !guards.iter().zip(&v).all(|(gd, &x)| closes(gd.kind, x)) {
             continue;
         }
         let terms = &v[guards.len()..];
@@ -155,4 +145,13 @@ pub fn finite_terms(model: &Model, derivation: &Derivation) -> syn::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Whether a forward-kinematics guard of this kind passes with this value.
+fn closes(kind: GuardKind, value: f64) -> bool {
+    match kind {
+        GuardKind::Positive => value > 0.0,
+        GuardKind::NonNegative => value >= 0.0,
+        GuardKind::Near { .. } => unreachable!("forward kinematics has no arc guards"),
+    }
 }
