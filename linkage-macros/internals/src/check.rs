@@ -91,34 +91,7 @@ pub fn assembly(model: &Model, derivation: &Derivation) -> syn::Result<()> {
 /// `(along, across)` measured along a segment whose two ends coincide).
 pub fn finite_terms(model: &Model, derivation: &Derivation) -> syn::Result<()> {
     let (g, d) = (&derivation.dyn_graph, &derivation.dynamics);
-    let names = [
-        "d11",
-        "dd11",
-        "c11",
-        "g",
-        "P",
-        "T",
-        "footplate x",
-        "footplate y",
-        "J x",
-        "J y",
-        "dJ/dq x",
-        "dJ/dq y",
-    ];
-    let roots = [
-        d.d11,
-        d.dd11,
-        d.c11,
-        d.gravity,
-        d.potential,
-        d.kinetic,
-        d.footplate[0],
-        d.footplate[1],
-        d.jacobian[0],
-        d.jacobian[1],
-        d.jacobian_dq[0],
-        d.jacobian_dq[1],
-    ];
+    let (names, roots): (Vec<&str>, Vec<_>) = d.terms().into_iter().unzip();
     let guards = &d.kin.guards;
     let mut outputs: Vec<_> = guards.iter().map(|gd| gd.value).collect();
     outputs.extend(roots);

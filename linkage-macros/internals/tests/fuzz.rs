@@ -28,92 +28,39 @@ use proptest::test_runner::TestCaseError;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::str::FromStr;
 
-/// The five entries of `models/src/lib.rs`, copied as text.
-const MODELS: [&str; 5] = [
-    r#"
-    /// The crank-rocker that carries the footplate of the gait trainer (SPEC section 2).
-    pub GaitTrainer {
-        units(length mm, angle deg, mass kg, inertia kgm2);
-        ground O0 = (0, 0);
-        ground O4 = (547.5, 330);
-        crank O1 = about O0, length 185;
-        dyad O2 = circle(O1, 438) & circle(O4, 454), right of O1 -> O4;
-        rigid O3 = from O2, 176 at -54 from O1 -> O2;
-        footplate O3;
-        body crank on O0-O1: mass 7.7, com at O0, inertia 0.1318;
-        body coupler on O1-O2: mass 1.7, com at mid, inertia 0.0275;
-        body coupler on O2-O3: mass 0.8, com at mid, inertia 0.00223;
-        body rocker on O4-O2: mass 2.4, com at mid, inertia 0.04172;
-    }
-    "#,
-    r#"
-    /// The gait trainer with every length, mass, centre of mass and inertia a runtime
-    /// parameter: for CAD values, parameter studies and random-geometry tests.
-    pub GaitTrainerParametric {
-        units(length mm, angle deg, mass kg, inertia kgm2);
-        ground O0 = (0, 0);
-        ground O4 = (param(o4x = 547.5), param(o4y = 330));
-        crank O1 = about O0, length param(l1 = 185);
-        dyad O2 = circle(O1, param(l2 = 438)) & circle(O4, param(l4 = 454)), right of O1 -> O4;
-        rigid O3 = from O2, param(l3 = 176) at param(arm_angle = -54) from O1 -> O2;
-        footplate O3;
-        body crank on O0-O1: mass param(m1 = 7.7), com (param(c1_along = 0), param(c1_across = 0)), inertia param(i1 = 0.1318);
-        body coupler on O1-O2: mass param(m2 = 1.7), com (param(c2_along = 219), param(c2_across = 0)), inertia param(i2 = 0.0275);
-        body coupler on O2-O3: mass param(m3 = 0.8), com (param(c3_along = 88), param(c3_across = 0)), inertia param(i3 = 0.00223);
-        body rocker on O4-O2: mass param(m4 = 2.4), com (param(c4_along = 227), param(c4_across = 0)), inertia param(i4 = 0.04172);
-    }
-    "#,
-    r#"
-    /// A textbook Grashof crank-rocker (ground 400, crank 100, coupler 350, rocker 300 mm) with
-    /// an off-line coupler point and off-centre centres of mass, the crank pivot away from the
-    /// origin and the wrist on the left branch.
-    pub CrankRocker {
-        units(length mm, angle deg, mass kg, inertia kgmm2);
-        ground A = (50, -20);
-        ground D = (450, -20);
-        crank B = about A, length 100;
-        dyad C = circle(B, 350) & circle(D, 300), left of B -> D;
-        rigid P = from B, 250 at 30 from B -> C;
-        footplate P;
-        body crank on A-B: mass 1.2, com (40, 5), inertia 1500;
-        body coupler on B-C: mass 2.0, com (160, 35), inertia 25000;
-        body rocker on D-C: mass 1.5, com (140, -10), inertia 12000;
-    }
-    "#,
-    r#"
-    /// A Grashof drag link (double crank): the ground link is the shortest, so crank and
-    /// follower both turn fully.
-    pub DragLink {
-        units(length mm, angle deg, mass kg, inertia kgm2);
-        ground O0 = (0, 0);
-        ground O4 = (100, 0);
-        crank O1 = about O0, length 250;
-        dyad O2 = circle(O1, 300) & circle(O4, 320), left of O1 -> O4;
-        rigid O3 = from O1, 150 at 20 from O1 -> O2;
-        footplate O3;
-        body crank on O0-O1: mass 3.0, com at mid, inertia 0.02;
-        body coupler on O1-O2: mass 2.5, com at mid, inertia 0.02;
-        body follower on O4-O2: mass 2.8, com (150, 10), inertia 0.025;
-    }
-    "#,
-    r#"
-    /// A crank disc that drives a rocker through a pin on the disc, 120 mm from the axis and
-    /// 40 deg ahead of the crank's reference mark (the crank tip `O1`).
-    pub CrankDisc {
-        units(length mm, angle deg, mass kg, inertia kgm2);
-        ground O0 = (0, 0);
-        ground D = (400, 0);
-        crank O1 = about O0, length 100;
-        rigid P = from O0, 120 at 40 from O0 -> O1;
-        dyad C = circle(P, 350) & circle(D, 300), left of P -> D;
-        rigid F = from P, 200 at 20 from P -> C;
-        footplate F;
-        body disc on O0-O1: mass 6.0, com at O0, inertia 0.15;
-        body coupler on P-C: mass 1.5, com at mid, inertia 0.015;
-        body rocker on D-C: mass 1.2, com at mid, inertia 0.009;
-    }
-    "#,
-];
+/// The entries of the models file itself (`models/src/lib.rs`), each as the text of one
+/// `linkage!` entry, so that the fuzzer always mutates what the project ships.
+fn models() -> &'static [String] {
+    static ENTRIES: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+    ENTRIES.get_or_init(|| {
+        let file = TokenStream::from_str(include_str!("../../../models/src/lib.rs"))
+            .expect("the models file lexes");
+        let tokens: Vec<TokenTree> = file.into_iter().collect();
+        // `linkage! { entries }`
+        let body = tokens
+            .windows(3)
+            .find_map(|w| match w {
+                [TokenTree::Ident(i), TokenTree::Punct(p), TokenTree::Group(g)]
+                    if i == "linkage" && p.as_char() == '!' =>
+                {
+                    Some(g.stream())
+                }
+                _ => None,
+            })
+            .expect("the models file has a linkage! block");
+        // Each entry ends with its braced body after the model's name.
+        let (mut entries, mut current) = (Vec::new(), TokenStream::new());
+        for tt in body {
+            let ends = matches!(&tt, TokenTree::Group(g) if g.delimiter() == Delimiter::Brace);
+            current.extend([tt]);
+            if ends {
+                entries.push(std::mem::take(&mut current).to_string());
+            }
+        }
+        assert!(entries.len() >= 5, "{} entries", entries.len());
+        entries
+    })
+}
 
 // ---------------------------------------------------------------------------------------------
 // The checks
@@ -236,20 +183,7 @@ fn needed(g: &Graph, roots: &[Id]) -> Vec<bool> {
 fn check_terms(model: &model::Model, derivation: &Derivation) -> Result<(), String> {
     let g = &derivation.dyn_graph;
     let d = &derivation.dynamics;
-    let roots = [
-        d.d11,
-        d.dd11,
-        d.c11,
-        d.gravity,
-        d.potential,
-        d.kinetic,
-        d.footplate[0],
-        d.footplate[1],
-        d.jacobian[0],
-        d.jacobian[1],
-        d.jacobian_dq[0],
-        d.jacobian_dq[1],
-    ];
+    let roots = d.terms().map(|(_, id)| id);
     let need = needed(g, &roots);
     // The guards the emitter writes into `terms`: on operation nodes that the roots need
     // (leaves are inlined and carry no guard).
@@ -561,7 +495,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 
 /// A model entry with its statements shuffled, some dropped or repeated.
 fn reorder(entry: usize, order: &[usize], keep: usize) -> String {
-    let text = MODELS[entry];
+    let text = &models()[entry];
     let stmts = statements(text);
     let head = &text[..text.find('{').expect("a body")];
     let mut body = String::new();
@@ -593,8 +527,8 @@ fn random_leaf() -> impl Strategy<Value = String> {
 
 /// Random token-stream text: leaves, groups and splices of real statements.
 fn random_stream() -> impl Strategy<Value = String> {
-    let statement = (0..MODELS.len(), 0..20usize).prop_map(|(m, s)| {
-        let stmts = statements(MODELS[m]);
+    let statement = (0..models().len(), 0..20usize).prop_map(|(m, s)| {
+        let stmts = statements(&models()[m]);
         stmts[s % stmts.len()].clone()
     });
     let leaf = prop_oneof![4 => random_leaf(), 1 => statement];
@@ -636,7 +570,7 @@ fn config(share: u32) -> ProptestConfig {
 
 #[test]
 fn the_models_file_itself_is_accepted_and_finite() {
-    for text in MODELS {
+    for text in models() {
         check_text(text).unwrap();
         let out = expand(TokenStream::from_str(text).unwrap()).to_string();
         assert!(!out.contains("compile_error"), "{out}");
@@ -715,10 +649,10 @@ proptest! {
     #![proptest_config(config(4096))]
     #[test]
     fn mutated_models(
-        entry in 0..MODELS.len(),
+        entry in 0..models().len(),
         mutations in proptest::collection::vec(mutation(), 1..4),
     ) {
-        let mut toks = tokens_of(MODELS[entry]);
+        let mut toks = tokens_of(&models()[entry]);
         let names = point_names(&toks);
         for m in &mutations {
             mutate(&mut toks, m, &names);
@@ -731,7 +665,7 @@ proptest! {
     #![proptest_config(config(1024))]
     #[test]
     fn reordered_models(
-        entry in 0..MODELS.len(),
+        entry in 0..models().len(),
         order in proptest::collection::vec(0..20usize, 1..16),
         keep in 1..16usize,
     ) {
@@ -743,12 +677,12 @@ proptest! {
     #![proptest_config(config(1024))]
     #[test]
     fn models_with_bad_numbers(
-        entry in 0..MODELS.len(),
+        entry in 0..models().len(),
         number in 0..10_000usize,
         value in 0..NUMBERS.len(),
         rename in proptest::option::of((0..10_000usize, 0..10usize)),
     ) {
-        let mut toks = tokens_of(MODELS[entry]);
+        let mut toks = tokens_of(&models()[entry]);
         let names = point_names(&toks);
         mutate(&mut toks, &Mutation::Number(number, value), &names);
         if let Some((k, r)) = rename {

@@ -33,6 +33,25 @@ fn var_of(g: &Graph, id: Id) -> crate::sym::VarId {
 }
 
 impl Dynamics {
+    /// Every output of the generated `terms`, in the order of `linkage_runtime::Terms`'s fields,
+    /// with a name for messages.
+    pub fn terms(&self) -> [(&'static str, Id); 12] {
+        [
+            ("d11", self.d11),
+            ("dd11", self.dd11),
+            ("c11", self.c11),
+            ("g", self.gravity),
+            ("P", self.potential),
+            ("T", self.kinetic),
+            ("footplate x", self.footplate[0]),
+            ("footplate y", self.footplate[1]),
+            ("J x", self.jacobian[0]),
+            ("J y", self.jacobian[1]),
+            ("dJ/dq x", self.jacobian_dq[0]),
+            ("dJ/dq y", self.jacobian_dq[1]),
+        ]
+    }
+
     /// Derives the dynamics of `model` into `g` (variables: `q`, `qd`, then the parameters).
     pub fn build(g: &mut Graph, model: &Model) -> Dynamics {
         let kin = Kinematics::build(g, model, &["qd"]);

@@ -111,21 +111,7 @@ impl Derivation {
     }
 
     fn terms_roots(&self) -> Vec<Id> {
-        let d = &self.dynamics;
-        vec![
-            d.d11,
-            d.dd11,
-            d.c11,
-            d.gravity,
-            d.potential,
-            d.kinetic,
-            d.footplate[0],
-            d.footplate[1],
-            d.jacobian[0],
-            d.jacobian[1],
-            d.jacobian_dq[0],
-            d.jacobian_dq[1],
-        ]
+        self.dynamics.terms().map(|(_, id)| id).to_vec()
     }
 
     fn impl_items(&self, model: &Model) -> TokenStream {
