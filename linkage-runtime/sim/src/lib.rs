@@ -26,6 +26,7 @@ pub mod four_bar;
 pub mod mjcf;
 pub mod newton_euler;
 pub mod simulate;
+pub mod text;
 pub mod trajectory;
 
 /// Hand-written mechanisms and models, independent of the generated ones, for tests (here and,

@@ -24,6 +24,7 @@
 //!
 //! Solver settings ([`SOLREF`], [`SOLIMP`], [`OPTION`]): see their documentation.
 
+use crate::text::{format_num, xml_escape};
 use crate::{LinkDef, Mechanism, PointKind, PoseBuf};
 use std::fmt::Write as _;
 use thiserror::Error;
@@ -251,32 +252,13 @@ fn body_names(mech: &Mechanism) -> Vec<String> {
             } else {
                 l.name.to_string()
             };
-            escape(&name)
+            xml_escape(&name)
         })
         .collect()
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// `v` as MuJoCo reads it back exactly (Rust's shortest round-trip form).
-fn num(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 {
-        "0".into()
-    } else if (1e-4..1e15).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
 fn vec3(v: [f64; 2]) -> String {
-    format!("{} {} 0", num(v[0]), num(v[1]))
+    format!("{} {} 0", format_num(v[0]), format_num(v[1]))
 }
 
 /// The link's mass, centre of mass (link frame) and inertia about it as written: the model's
@@ -347,7 +329,7 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
     }
     let tree = spanning_tree(mech)?;
     let names = body_names(mech);
-    let point_name = |p: usize| escape(mech.points[p].name);
+    let point_name = |p: usize| xml_escape(mech.points[p].name);
     let total_mass: f64 = mech.links.iter().map(LinkDef::mass).sum();
     // World frame of each link in the pose: origin and angle.
     let frame = |l: usize| (pose.points[mech.links[l].points[0]], pose.link_angles[l]);
@@ -362,13 +344,13 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
 
     let mut x = String::new();
     let w = &mut x;
-    let _ = writeln!(w, r#"<mujoco model="{}">"#, escape(mech.name));
+    let _ = writeln!(w, r#"<mujoco model="{}">"#, xml_escape(mech.name));
     let _ = writeln!(
         w,
         "  <!-- Exported by linkage-sim from the mechanism {} in its pose at q0 = {} rad. The \
          joint \"q\" is the crank angle q itself (qpos0 = ref = q0). -->",
-        escape(mech.name),
-        num(pose.q)
+        xml_escape(mech.name),
+        format_num(pose.q)
     );
     let _ = writeln!(
         w,
@@ -377,8 +359,8 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
     let _ = writeln!(
         w,
         r#"  <option timestep="{}" gravity="0 {} 0" {OPTION}>"#,
-        num(TIMESTEP),
-        num(-mech.gravity)
+        format_num(TIMESTEP),
+        format_num(-mech.gravity)
     );
     let _ = writeln!(w, r#"    <flag contact="disable"/>"#);
     let _ = writeln!(w, "  </option>");
@@ -442,8 +424,8 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
             r#"{ind}<body name="{}" pos="{}" quat="{} 0 0 {}">"#,
             names[body],
             vec3(rel),
-            num(half.cos()),
-            num(half.sin())
+            format_num(half.cos()),
+            format_num(half.sin())
         );
         let length = link
             .local
@@ -458,17 +440,17 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
             w,
             r#"{ind}  <inertial pos="{}" mass="{}" diaginertia="{} {} {}"/>"#,
             vec3(com),
-            num(m),
-            num(izz),
-            num(izz),
-            num(izz)
+            format_num(m),
+            format_num(izz),
+            format_num(izz),
+            format_num(izz)
         );
         let jpos = vec3(local_of(body, point));
         if j == 0 {
             let _ = writeln!(
                 w,
                 r#"{ind}  <joint name="q" type="hinge" pos="{jpos}" axis="0 0 1" ref="{}"/>"#,
-                num(pose.q)
+                format_num(pose.q)
             );
         } else {
             let _ = writeln!(

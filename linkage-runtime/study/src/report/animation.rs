@@ -1,6 +1,7 @@
 //! An animated SVG of the linkage over one cycle (SMIL `<animate>`, no script).
 
 use super::{write_atomic, ReportError};
+use linkage_sim::text::xml_escape;
 use linkage_sim::{Mechanism, PointKind, PoseBuf};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -20,13 +21,6 @@ const COLOURS: [&str; 10] = [
     "#bcbd22", "#d62728",
 ];
 const FOOT_COLOUR: &str = "#d62728";
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 /// A key time in [0, 1] without trailing zeros (`0`, `0.25`, `1`).
 fn key_time(t: f64) -> String {
@@ -178,7 +172,7 @@ pub fn animation_svg(
         s,
         "<text x=\"{:.1}\" y=\"28\" font-size=\"20\" font-weight=\"bold\" text-anchor=\"middle\">{} \u{2014} one crank cycle, {period} s</text>",
         width / 2.0,
-        esc(mech.name)
+        xml_escape(mech.name)
     );
     if n == 0 {
         let _ = writeln!(
@@ -217,7 +211,7 @@ pub fn animation_svg(
                 x, y, x - 11.0, y + 18.0, x + 11.0, y + 18.0,
                 x - 16.0, y + 19.0, x + 16.0, y + 19.0,
                 x + 14.0, y + 14.0,
-                esc(def.name)
+                xml_escape(def.name)
             );
         }
     }
@@ -239,7 +233,7 @@ pub fn animation_svg(
                 "<polygon class=\"link {name}\" points=\"{}\" fill=\"{colour}\" fill-opacity=\"0.22\" stroke=\"none\"><animate attributeName=\"points\" values=\"{}\" {timing}/></polygon>",
                 values[0],
                 values.join(";"),
-                name = esc(link.name)
+                name = xml_escape(link.name)
             );
         }
     }
@@ -255,7 +249,7 @@ pub fn animation_svg(
                 px[0][a][1],
                 px[0][b][0],
                 px[0][b][1],
-                name = esc(link.name)
+                name = xml_escape(link.name)
             );
             animate(&mut s, "x1", px.iter().map(|f| f[a][0]), &timing);
             animate(&mut s, "y1", px.iter().map(|f| f[a][1]), &timing);
@@ -277,7 +271,7 @@ pub fn animation_svg(
         let _ = write!(
             s,
             "<circle class=\"joint {}\" cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{r}\" fill=\"{fill}\" stroke=\"{stroke}\" stroke-width=\"2\">",
-            esc(def.name)
+            xml_escape(def.name)
         );
         if !matches!(def.kind, PointKind::Ground { .. }) {
             animate(&mut s, "cx", px.iter().map(|f| f[i][0]), &timing);
@@ -315,7 +309,7 @@ pub fn animation_svg(
         "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"13\" text-anchor=\"end\">footplate {} (red) and its path (dashed)</text>",
         width - PAD / 2.0,
         y + 4.5,
-        esc(foot_name)
+        xml_escape(foot_name)
     );
     s.push_str("</svg>\n");
     s
