@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkage_runtime::{Linkage, Mechanism};
 use linkage_sim::inverse_dynamics;
-use models::GaitTrainer;
+use models::{GaitTrainer, GaitTrainerParametric};
 use std::hint::black_box;
 
 /// The generated pose of the gait trainer (fixed-size storage).
@@ -70,6 +70,16 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("generated terms (f32)", |b| {
         b.iter(|| m.terms(black_box(q as f32), black_box(qd as f32)).unwrap())
+    });
+    // The same linkage with every number a runtime parameter (its parameter-only values folded
+    // by `new`): what a parameter study or the synthesis pays per call.
+    let parametric = GaitTrainerParametric::default();
+    group.bench_function("generated terms, parametric model (f64)", |b| {
+        b.iter(|| {
+            black_box(&parametric)
+                .terms(black_box(q), black_box(qd))
+                .unwrap()
+        })
     });
     group.bench_function("generated torque", |b| {
         b.iter(|| {

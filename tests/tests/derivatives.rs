@@ -10,8 +10,9 @@
 use linkage_runtime::num_dual::Dual64;
 use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
 use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
+    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric,
+    GaitTrainerParametricParams, JansenLeg, LinearRocker, OffsetSliderCrank, QuickReturn,
+    StephensonSixBar, WattSixBar,
 };
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -312,7 +313,7 @@ model_properties!(stephenson_six_bar, StephensonSixBar, with wrist);
 /// Random geometries and mass properties around the gait trainer's: lengths within +-15 %,
 /// masses and inertias within a factor of two, centres of mass anywhere near their link.
 fn random_gait_trainer() -> impl Strategy<Value = GaitTrainerParametric> {
-    let d = GaitTrainerParametric::default();
+    let d = GaitTrainerParametricParams::default();
     (
         (0.85..1.15f64, 0.85..1.15f64, 0.85..1.15f64, 0.85..1.15f64),
         (0.9..1.1f64, 0.9..1.1f64, 0.5..1.5f64, -90.0..-20.0f64),
@@ -320,27 +321,29 @@ fn random_gait_trainer() -> impl Strategy<Value = GaitTrainerParametric> {
         (-0.1..0.1f64, -0.05..0.05f64, 0.0..0.44f64, -0.05..0.05f64),
         (0.0..0.18f64, 0.0..0.45f64, -0.05..0.05f64, 0.5..2.0f64),
     )
-        .prop_map(move |(l, o, m, c1, c2)| GaitTrainerParametric {
-            l1: d.l1 * l.0,
-            l2: d.l2 * l.1,
-            l4: d.l4 * l.2,
-            o4x: d.o4x * o.0,
-            o4y: d.o4y * o.1,
-            l3: d.l3 * o.2,
-            arm_angle: o.3.to_radians(),
-            m1: d.m1 * m.0,
-            m2: d.m2 * m.1,
-            m3: d.m3 * m.2,
-            m4: d.m4 * m.3,
-            c1_along: c1.0,
-            c1_across: c1.1,
-            c2_along: c1.2,
-            c2_across: c1.3,
-            c3_along: c2.0,
-            c4_along: c2.1,
-            c4_across: c2.2,
-            i2: d.i2 * c2.3,
-            ..d
+        .prop_map(move |(l, o, m, c1, c2)| {
+            GaitTrainerParametric::new(GaitTrainerParametricParams {
+                l1: d.l1 * l.0,
+                l2: d.l2 * l.1,
+                l4: d.l4 * l.2,
+                o4x: d.o4x * o.0,
+                o4y: d.o4y * o.1,
+                l3: d.l3 * o.2,
+                arm_angle: o.3.to_radians(),
+                m1: d.m1 * m.0,
+                m2: d.m2 * m.1,
+                m3: d.m3 * m.2,
+                m4: d.m4 * m.3,
+                c1_along: c1.0,
+                c1_across: c1.1,
+                c2_along: c1.2,
+                c2_across: c1.3,
+                c3_along: c2.0,
+                c4_along: c2.1,
+                c4_across: c2.2,
+                i2: d.i2 * c2.3,
+                ..d
+            })
         })
 }
 
@@ -377,6 +380,46 @@ fn parametric_model_at_defaults_is_the_gait_trainer() {
             assert!(
                 (x - y).abs() <= 1e-12 * (x.abs() + 1.0),
                 "{x} vs {y} at q = {q}"
+            );
+        }
+    }
+}
+
+/// A parametric model folds its parameter-only values once, in `new` (issue 9 item 3): a call
+/// takes the fixed model's square roots, divisions and transcendentals, and only the sums and
+/// products of parameters that are zero or one in the fixed model come on top. Before the
+/// folding, `GaitTrainerParametric`'s `terms` took 5 square roots, 8 divisions and 2 `sin_cos`.
+#[test]
+fn parametric_calls_take_no_parameter_only_roots_or_divisions() {
+    let (fixed, parametric) = (
+        GaitTrainer::TERMS_OP_COUNTS,
+        GaitTrainerParametric::TERMS_OP_COUNTS,
+    );
+    let costly = |c: linkage_runtime::OpCounts| (c.sqrts, c.divs, c.transcendentals);
+    assert_eq!(costly(parametric), costly(fixed), "{parametric} vs {fixed}");
+    // `new` is where they went: with other parameters the footplate still sits where the
+    // models file puts it, `l3` from O2 at `arm_angle` from O1 -> O2 (values folded by `new`).
+    let params = GaitTrainerParametricParams {
+        l3: 0.2,
+        arm_angle: -0.8,
+        ..Default::default()
+    };
+    let m = GaitTrainerParametric::from(params);
+    assert_eq!(m.params(), &params);
+    for i in 0..36 {
+        let q = (i as f64 * 10.0).to_radians();
+        let pose = m.pose(q).unwrap();
+        let [o1, o2] = [pose.points[2], pose.points[3]];
+        let along = (o2[1] - o1[1]).atan2(o2[0] - o1[0]) + params.arm_angle;
+        let by_hand = [
+            o2[0] + params.l3 * along.cos(),
+            o2[1] + params.l3 * along.sin(),
+        ];
+        let footplate = m.footplate(q).unwrap();
+        for k in 0..2 {
+            assert!(
+                (footplate[k] - by_hand[k]).abs() < 1e-14,
+                "{footplate:?} vs {by_hand:?}"
             );
         }
     }

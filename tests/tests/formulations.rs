@@ -8,8 +8,9 @@
 use linkage_runtime::Linkage;
 use linkage_sim::inverse_dynamics;
 use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
+    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric,
+    GaitTrainerParametricParams, JansenLeg, LinearRocker, OffsetSliderCrank, QuickReturn,
+    StephensonSixBar, WattSixBar,
 };
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -118,8 +119,8 @@ proptest! {
         (q, qd, qdd, f) in state(),
         scale in (0.9..1.1f64, 0.9..1.1f64, 0.5..2.0f64, -0.05..0.05f64, 0.0..0.4f64),
     ) {
-        let d = GaitTrainerParametric::default();
-        let m = GaitTrainerParametric {
+        let d = GaitTrainerParametricParams::default();
+        let m = GaitTrainerParametric::new(GaitTrainerParametricParams {
             l1: d.l1 * scale.0,
             l2: d.l2 * scale.1,
             m2: d.m2 * scale.2,
@@ -127,7 +128,7 @@ proptest! {
             c2_along: scale.4,
             c4_across: -scale.3,
             ..d
-        };
+        });
         prop_assume!(m.pose(q).is_ok());
         if let Err(e) = agree(&m, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
     }

@@ -14,7 +14,7 @@
 
 use crate::effort::MassModel;
 use linkage_sim::{Grashof, GrashofClass, Linkage, LinkageError, Side, Terms};
-use models::GaitTrainerParametric;
+use models::{GaitTrainerParametric, GaitTrainerParametricParams};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 
@@ -48,7 +48,7 @@ impl FourBarDesign {
     /// the origin, counter-clockwise from phase 0 (place and phase it for a target with
     /// [`crate::constant_speed_fit`]).
     pub fn gait_trainer() -> FourBarDesign {
-        let d = GaitTrainerParametric::default();
+        let d = GaitTrainerParametricParams::default();
         FourBarDesign {
             crank_pivot: [0.0, 0.0],
             rocker_pivot: [d.o4x, d.o4y],
@@ -81,7 +81,7 @@ impl FourBarDesign {
         let (m2, c2, i2) = bar(self.coupler);
         let (m3, c3, i3) = bar(self.arm);
         let (m4, c4, i4) = bar(self.rocker);
-        GaitTrainerParametric {
+        GaitTrainerParametric::new(GaitTrainerParametricParams {
             o4x: s * (self.rocker_pivot[0] - self.crank_pivot[0]),
             o4y: self.rocker_pivot[1] - self.crank_pivot[1],
             l1: self.crank,
@@ -105,7 +105,7 @@ impl FourBarDesign {
             c4_along: c4,
             c4_across: 0.0,
             i4,
-        }
+        })
     }
 
     /// The model the footplate is evaluated with: [`FourBarDesign::parametric`] with the

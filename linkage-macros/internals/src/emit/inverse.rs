@@ -6,6 +6,7 @@ use crate::derive::{Derivation, Guard, GuardKind};
 use crate::model::Model;
 use proc_macro2::TokenStream;
 use quote::quote;
+use std::collections::HashMap;
 
 impl Derivation {
     /// The items of the `WristIk` implementation, `None` for a model without a wrist.
@@ -50,6 +51,7 @@ impl Derivation {
             var_names: &names,
             scalar: quote!(S),
             fail: &fail,
+            folded: &HashMap::new(),
         }
         .emit();
         let [q_left, q_right] = &roots[..] else {

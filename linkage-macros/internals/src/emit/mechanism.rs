@@ -10,6 +10,7 @@ use crate::sym::{Graph, Id, VarId};
 use linkage_runtime::{Guide, PointKind};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+use std::collections::HashMap;
 
 impl Derivation {
     pub(super) fn mechanism(&self, model: &Model) -> TokenStream {
@@ -72,6 +73,7 @@ impl Derivation {
             var_names: &names,
             scalar: quote!(f64),
             fail: &fail,
+            folded: &HashMap::new(),
         }
         .emit();
         let r = |i: usize| roots[i].clone();
@@ -121,7 +123,7 @@ impl Derivation {
             .filter(|(i, _)| used_vars.contains(&VarId(1 + *i as u32)))
             .map(|(_, p)| {
                 let (field, var) = (&p.name, format_ident!("p_{}", p.name));
-                quote!(let #var: f64 = self.#field;)
+                quote!(let #var: f64 = self.params.#field;)
             })
             .collect();
         quote! {

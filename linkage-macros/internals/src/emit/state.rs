@@ -1,17 +1,121 @@
 //! Methods of the state `(q[, qd])`: the dynamics terms and the pose, all emitted from the
-//! dynamics graph.
+//! dynamics graph, and a parametric model's folding of its parameter-only values.
 
 use super::straight::{Body, Emitted};
 use super::{finite_check, param_loads, param_names, Method};
 use crate::derive::Derivation;
 use crate::derive::Guard;
 use crate::model::Model;
-use crate::sym::Id;
-use proc_macro2::TokenStream;
+use crate::sym::{Id, Node};
+use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// The dynamics graph's variables: `q`, `qd`, then the parameters.
+const FIRST_PARAM: u32 = 2;
+
+/// A parametric model's parameter-only values that its state methods read: computed once when
+/// the model is made (`new`), stored in its `folded` array and loaded by every call.
+pub(super) struct Folding {
+    /// The folded values, by slot.
+    pub slots: Vec<Id>,
+    /// The expression that loads each folded value.
+    loads: HashMap<Id, TokenStream>,
+}
 
 impl Derivation {
-    pub(super) fn dyn_body(&self, model: &Model, roots: &[Id]) -> Emitted {
+    /// The folding of the model's parameter-only values (none for a model without parameters).
+    pub(super) fn folding(&self, model: &Model) -> Folding {
+        let g = &self.dyn_graph;
+        // Ids are topological: every operand is decided before the node that reads it. A node
+        // is parameter-only if it reads at least one parameter and nothing but parameters and
+        // constants (parameters themselves are read directly: folding them gains nothing).
+        let mut param_only = vec![false; g.len()];
+        for i in 0..g.len() {
+            let node = g.node(Id(i as u32));
+            if matches!(node, Node::Const(_) | Node::Var(_)) {
+                continue;
+            }
+            let (mut reads_param, mut only_params) = (false, true);
+            for c in node.children() {
+                match g.node(c) {
+                    Node::Const(_) => {}
+                    Node::Var(v) if v.0 >= FIRST_PARAM => reads_param = true,
+                    Node::Var(_) => only_params = false,
+                    _ if param_only[c.0 as usize] => reads_param = true,
+                    _ => only_params = false,
+                }
+            }
+            param_only[i] = reads_param && only_params;
+        }
+        let candidates: HashMap<Id, TokenStream> = (0..g.len())
+            .filter(|&i| param_only[i])
+            .map(|i| (Id(i as u32), TokenStream::new()))
+            .collect();
+        // The ones some state method reads: reached from every root of `terms` and `pose`.
+        let mut roots = self.terms_roots();
+        roots.extend(self.pose_roots());
+        let slots = self.dyn_body_with(model, &candidates, &roots).folded;
+        let loads = slots
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| {
+                let k = Literal::usize_unsuffixed(k);
+                (
+                    id,
+                    quote!(<S as ::linkage_runtime::Real>::lit(self.folded[#k])),
+                )
+            })
+            .collect();
+        Folding { slots, loads }
+    }
+
+    /// The statements of `new`: every folded value in `f64` from `params`, ending in the
+    /// array `folded`.
+    pub(super) fn fold(&self, model: &Model, folding: &Folding) -> TokenStream {
+        let mut names = vec![quote!(q), quote!(qd)];
+        names.extend(param_names(model));
+        let Emitted {
+            statements,
+            used_vars,
+            roots,
+            ..
+        } = Body {
+            graph: &self.dyn_graph,
+            roots: &folding.slots,
+            guards: &[],
+            var_names: &names,
+            scalar: quote!(f64),
+            fail: &|_: &Guard, _: &TokenStream, _: Option<&TokenStream>| quote!(),
+            folded: &HashMap::new(),
+        }
+        .emit();
+        let loads = model
+            .params
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| used_vars.contains(&crate::sym::VarId(FIRST_PARAM + *i as u32)))
+            .map(|(_, p)| {
+                let (field, var) = (&p.name, format_ident!("p_{}", p.name));
+                quote!(let #var: f64 = params.#field;)
+            });
+        quote! {
+            #(#loads)*
+            #statements
+            let folded = [#(#roots),*];
+        }
+    }
+
+    pub(super) fn dyn_body(&self, model: &Model, folding: &Folding, roots: &[Id]) -> Emitted {
+        self.dyn_body_with(model, &folding.loads, roots)
+    }
+
+    fn dyn_body_with(
+        &self,
+        model: &Model,
+        folded: &HashMap<Id, TokenStream>,
+        roots: &[Id],
+    ) -> Emitted {
         let mut names = vec![quote!(q), quote!(qd)];
         names.extend(param_names(model));
         let input = super::mechanism::input(model.input);
@@ -30,6 +134,7 @@ impl Derivation {
             var_names: &names,
             scalar: quote!(S),
             fail: &fail,
+            folded,
         }
         .emit()
     }
@@ -38,6 +143,7 @@ impl Derivation {
     pub(super) fn dyn_method(
         &self,
         model: &Model,
+        folding: &Folding,
         method: Method,
         wrap: impl Fn(&[TokenStream]) -> TokenStream,
     ) -> TokenStream {
@@ -53,10 +159,11 @@ impl Derivation {
             used_vars,
             roots,
             counts,
-        } = self.dyn_body(model, roots);
+            ..
+        } = self.dyn_body(model, folding, roots);
         let name = format_ident!("{name}");
         let doc = format!("{doc}\n\nOne call: {counts}.");
-        let params = param_loads(model, &used_vars, 2);
+        let params = param_loads(model, &used_vars, FIRST_PARAM);
         let qd_arg = with_qd.then(|| quote!(, qd: S));
         let qd_check = with_qd.then(|| finite_check(quote!(qd), "qd"));
         let q_check = finite_check(quote!(q), "q");
@@ -76,13 +183,19 @@ impl Derivation {
         }
     }
 
-    pub(super) fn pose(&self, model: &Model) -> TokenStream {
-        let d = &self.dynamics;
-        let mut roots: Vec<Id> = d.kin.points.iter().flatten().copied().collect();
-        let n_points = roots.len();
+    /// The pose's roots: every point, link angle and centre of mass, in that order.
+    fn pose_roots(&self) -> Vec<Id> {
+        let kin = &self.dynamics.kin;
+        let mut roots: Vec<Id> = kin.points.iter().flatten().copied().collect();
         roots.extend(&self.angles);
+        roots.extend(kin.com_world.iter().flatten().flatten());
+        roots
+    }
+
+    pub(super) fn pose(&self, model: &Model, folding: &Folding) -> TokenStream {
+        let roots = self.pose_roots();
+        let n_points = 2 * self.dynamics.kin.points.len();
         let n_angles = self.angles.len();
-        roots.extend(d.kin.com_world.iter().flatten().flatten());
         let method = Method {
             name: "pose",
             doc: "Every point, link angle and centre of mass.",
@@ -90,7 +203,7 @@ impl Derivation {
             roots: &roots,
             ret: quote!(Self::Pose<S>),
         };
-        self.dyn_method(model, method, |r: &[TokenStream]| {
+        self.dyn_method(model, folding, method, |r: &[TokenStream]| {
             let points = r[..n_points].chunks(2).map(|c| {
                 let (x, y) = (&c[0], &c[1]);
                 quote!([#x, #y])

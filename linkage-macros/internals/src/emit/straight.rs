@@ -6,7 +6,7 @@ use crate::sym::{Graph, Id, Node, VarId};
 use linkage_runtime::OpCounts;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 /// `linkage_runtime::OpCounts { .. }` with the values of `counts`.
 pub fn counts_tokens(counts: OpCounts) -> TokenStream {
@@ -38,6 +38,9 @@ pub struct Body<'a> {
     /// The statement that returns the error of a failed guard, given the emitted guard value
     /// and, for [`GuardKind::Near`], its target.
     pub fail: &'a dyn Fn(&Guard, &TokenStream, Option<&TokenStream>) -> TokenStream,
+    /// Values computed ahead of the call (a parametric model's parameter-only values), each
+    /// with the expression that loads it: the code reads them instead of computing them.
+    pub folded: &'a HashMap<Id, TokenStream>,
 }
 
 /// The emitted statements, one expression per root, and the operation counts.
@@ -45,6 +48,8 @@ pub struct Emitted {
     pub statements: TokenStream,
     /// The variables the code reads.
     pub used_vars: HashSet<VarId>,
+    /// The folded values the code loads, in id order.
+    pub folded: Vec<Id>,
     pub roots: Vec<TokenStream>,
     pub counts: OpCounts,
 }
@@ -113,7 +118,7 @@ impl Body<'_> {
                     }
                     Node::Const(_) => {}
                     _ => {
-                        if needed.insert(id) {
+                        if needed.insert(id) && !self.folded.contains_key(&id) {
                             stack.extend(self.operands(id));
                         }
                     }
@@ -140,6 +145,12 @@ impl Body<'_> {
                 continue;
             }
             let name = format_ident!("t{}", id.0);
+            if let Some(load) = self.folded.get(&id) {
+                done.insert(id);
+                statements.extend(quote!(let #name: #s = #load;));
+                statements.extend(self.guard_checks(id));
+                continue;
+            }
             let expr = match g.node(id) {
                 Node::Add(a, b) => {
                     counts.adds += 1;
@@ -213,33 +224,47 @@ impl Body<'_> {
             };
             done.insert(id);
             statements.extend(quote!(let #name: #s = #expr;));
-            for guard in self.guards.iter().filter(|gd| gd.value == id) {
-                let target = match guard.kind {
-                    GuardKind::Near { target, .. } => Some(self.operand(target)),
-                    _ => None,
-                };
-                let test = match guard.kind {
-                    GuardKind::Positive | GuardKind::Crossing => {
-                        quote!(::linkage_runtime::Real::re(#name) > 0.0)
-                    }
-                    GuardKind::NonNegative => quote!(::linkage_runtime::Real::re(#name) >= 0.0),
-                    GuardKind::Near { tolerance, .. } => {
-                        quote! {
-                            (::linkage_runtime::Real::re(#name) - ::linkage_runtime::Real::re(#target)).abs()
-                                <= #tolerance
-                        }
-                    }
-                };
-                let fail = (self.fail)(guard, &quote!(#name), target.as_ref());
-                statements.extend(quote!(if !(#test) { #fail }));
-            }
+            statements.extend(self.guard_checks(id));
         }
         let roots = self.roots.iter().map(|&r| self.operand(r)).collect();
+        let mut folded: Vec<Id> = needed
+            .into_iter()
+            .filter(|id| self.folded.contains_key(id))
+            .collect();
+        folded.sort();
         Emitted {
             statements,
             used_vars,
+            folded,
             roots,
             counts,
         }
+    }
+
+    /// The checks of the guards on the value `id` (emitted as `t<id>`).
+    fn guard_checks(&self, id: Id) -> TokenStream {
+        let name = format_ident!("t{}", id.0);
+        let mut checks = TokenStream::new();
+        for guard in self.guards.iter().filter(|gd| gd.value == id) {
+            let target = match guard.kind {
+                GuardKind::Near { target, .. } => Some(self.operand(target)),
+                _ => None,
+            };
+            let test = match guard.kind {
+                GuardKind::Positive | GuardKind::Crossing => {
+                    quote!(::linkage_runtime::Real::re(#name) > 0.0)
+                }
+                GuardKind::NonNegative => quote!(::linkage_runtime::Real::re(#name) >= 0.0),
+                GuardKind::Near { tolerance, .. } => {
+                    quote! {
+                        (::linkage_runtime::Real::re(#name) - ::linkage_runtime::Real::re(#target)).abs()
+                            <= #tolerance
+                    }
+                }
+            };
+            let fail = (self.fail)(guard, &quote!(#name), target.as_ref());
+            checks.extend(quote!(if !(#test) { #fail }));
+        }
+        checks
     }
 }
