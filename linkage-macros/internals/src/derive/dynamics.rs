@@ -5,7 +5,7 @@
 //! closure through the chain rule, so neither of the classic mistakes (treating the coupler
 //! angle as independent of `q`, or giving every link the crank's angular velocity) can occur.
 
-use super::kinematics::Kinematics;
+use super::kinematics::{DyadLoop, Kinematics};
 use crate::model::Model;
 use crate::sym::diff::Differentiator;
 use crate::sym::{Graph, Id, Node};
@@ -29,6 +29,68 @@ fn var_of(g: &Graph, id: Id) -> crate::sym::VarId {
     match g.node(id) {
         Node::Var(v) => v,
         other => unreachable!("state inputs are variables, found {other:?}"),
+    }
+}
+
+/// Seeds the first and second derivatives of a dyad point (and of its offsets from its
+/// centres) from its two circle constraints instead of its closed form: with `e = P - A`,
+/// `f = P - B`, `M = [e; f]`,
+///
+/// - `M v_P = (e . v_A, f . v_B)`, and
+/// - `M a_P = (e . a_A - |v_P - v_A|^2, f . a_B - |v_P - v_B|^2)` (the constraints
+///   differentiated twice),
+///
+/// both solved with `1 / det M` ([`DyadLoop::inv_det`]). Differentiating the closed form would
+/// carry the derivative of its square root and of `1 / |AB|^2` through every term.
+fn seed_dyad(g: &mut Graph, dq: &mut Differentiator, dyad: &DyadLoop) {
+    let [e, f] = dyad.offsets;
+    let k = dyad.inv_det;
+    // `M^-1 (r1, r2)`.
+    let solve = |g: &mut Graph, r1: Id, r2: Id| {
+        let x = {
+            let a = g.mul(f[1], r1);
+            let b = g.mul(e[1], r2);
+            let n = g.sub(a, b);
+            g.mul(n, k)
+        };
+        let y = {
+            let a = g.mul(e[0], r2);
+            let b = g.mul(f[0], r1);
+            let n = g.sub(a, b);
+            g.mul(n, k)
+        };
+        [x, y]
+    };
+    let dot = |g: &mut Graph, a: [Id; 2], b: [Id; 2]| {
+        let x = g.mul(a[0], b[0]);
+        let y = g.mul(a[1], b[1]);
+        g.add(x, y)
+    };
+    let sub = |g: &mut Graph, a: [Id; 2], b: [Id; 2]| [g.sub(a[0], b[0]), g.sub(a[1], b[1])];
+    let [a, b] = dyad.centres;
+    let va = [dq.diff(g, a[0]), dq.diff(g, a[1])];
+    let vb = [dq.diff(g, b[0]), dq.diff(g, b[1])];
+    let (r1, r2) = (dot(g, e, va), dot(g, f, vb));
+    let vp = solve(g, r1, r2);
+    let (we, wf) = (sub(g, vp, va), sub(g, vp, vb));
+    let aa = [dq.diff(g, va[0]), dq.diff(g, va[1])];
+    let ab = [dq.diff(g, vb[0]), dq.diff(g, vb[1])];
+    let s1 = {
+        let t = dot(g, e, aa);
+        let w = dot(g, we, we);
+        g.sub(t, w)
+    };
+    let s2 = {
+        let t = dot(g, f, ab);
+        let w = dot(g, wf, wf);
+        g.sub(t, w)
+    };
+    let ap = solve(g, s1, s2);
+    for axis in 0..2 {
+        dq.seed(dyad.point[axis], vp[axis]);
+        dq.seed(e[axis], we[axis]);
+        dq.seed(f[axis], wf[axis]);
+        dq.seed(vp[axis], ap[axis]);
     }
 }
 
@@ -57,6 +119,9 @@ impl Dynamics {
         let kin = Kinematics::build(g, model, &["qd"]);
         let qd = kin.extra[0];
         let mut dq = Differentiator::new(var_of(g, kin.q));
+        for dyad in &kin.dyads {
+            seed_dyad(g, &mut dq, dyad);
+        }
         let grav = kin.inputs.value(g, model.gravity);
 
         let mut d11 = g.zero();

@@ -73,7 +73,7 @@ impl WristIk {
             );
             // Positions only: a wrist where the circles touch has its one crank angle.
             let meet = (name.as_str(), GuardKind::NonNegative);
-            let (from_pivot, _) = dyad_offsets(g, circles, side, meet, guards);
+            let from_pivot = dyad_offsets(g, circles, side, meet, guards).from_a;
             g.atan2(from_pivot[1], from_pivot[0])
         };
         // Both sides share the same guarded nodes: record the guards once.

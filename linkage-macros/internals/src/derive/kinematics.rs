@@ -31,6 +31,31 @@ pub struct Kinematics {
     pub com_local: Vec<Vec<[Id; 2]>>,
     pub com_world: Vec<Vec<[Id; 2]>>,
     pub guards: Vec<Guard>,
+    /// Every dyad, in point order: what its derivatives from its circle constraints need.
+    pub dyads: Vec<DyadLoop>,
+}
+
+/// A dyad point `P` on circles about `A` and `B`: `(P - A) . (P - A)` and `(P - B) . (P - B)`
+/// are constant, so its velocity solves `(P - A) . v_P = (P - A) . v_A`,
+/// `(P - B) . v_P = (P - B) . v_B`, a 2x2 system whose determinant `(P - A) x (P - B)` is the
+/// root of the closed form times the squared distance of the centres (no new root, no new
+/// division: see [`dyad_offsets`]).
+#[derive(Clone, Copy, Debug)]
+pub struct DyadLoop {
+    pub point: [Id; 2],
+    pub centres: [[Id; 2]; 2],
+    /// `P - A` and `P - B`.
+    pub offsets: [[Id; 2]; 2],
+    /// `1 / ((P - A) x (P - B))`.
+    pub inv_det: Id,
+}
+
+/// A dyad point's offsets from its two centres and the reciprocal of its constraints'
+/// determinant ([`DyadLoop::inv_det`]).
+pub struct DyadOffsets {
+    pub from_a: [Id; 2],
+    pub from_b: [Id; 2],
+    pub inv_det: Id,
 }
 
 /// `(-v_y, v_x)`: `v` turned a quarter turn counter-clockwise.
@@ -125,7 +150,9 @@ pub struct Circle {
 
 /// The intersection offset of circles `a` and `b` from `a`'s centre, on `side` of the line
 /// between the centres: `alpha e + sigma beta perp(e)`, `e = b - a`. Returns the offset from
-/// each centre; records the guards that name `point` when the circles do not cross.
+/// each centre and `1 / det = 1 / (sigma beta |e|^2)`, the reciprocal of
+/// `(P - A) x (P - B) = e x (P - A)`; records the guards that name `point` when the circles do
+/// not cross.
 /// `meet` is the guard on the root: [`GuardKind::Crossing`] where derivatives follow (a toggle
 /// is refused), [`GuardKind::NonNegative`] where only the point is wanted.
 pub fn dyad_offsets(
@@ -134,7 +161,7 @@ pub fn dyad_offsets(
     side: Side,
     (point, meet): (&str, GuardKind),
     guards: &mut Vec<Guard>,
-) -> ([Id; 2], [Id; 2]) {
+) -> DyadOffsets {
     let (la, lb) = (a.radius, b.radius);
     let e = sub2(g, b.centre, a.centre);
     let d2 = dot(g, e, e);
@@ -165,16 +192,21 @@ pub fn dyad_offsets(
         point: point.to_string(),
         reason: "the circles do not cross (they miss, or touch at a toggle)",
     });
-    let beta = match side {
-        Side::Left => beta,
-        Side::Right => g.neg(beta),
+    let one_over_beta = g.div(one, beta);
+    let (beta, one_over_beta) = match side {
+        Side::Left => (beta, one_over_beta),
+        Side::Right => (g.neg(beta), g.neg(one_over_beta)),
     };
     let along = scale2(g, alpha, e);
     let n = perp(g, e);
     let across = scale2(g, beta, n);
     let from_a = add2(g, along, across);
     let from_b = sub2(g, from_a, e);
-    (from_a, from_b)
+    DyadOffsets {
+        from_a,
+        from_b,
+        inv_det: g.mul(inv, one_over_beta),
+    }
 }
 
 impl Kinematics {
@@ -186,6 +218,7 @@ impl Kinematics {
         let inputs = Inputs::declare(g, model);
         let (s, c) = (g.sin(q), g.cos(q));
         let mut guards = Vec::new();
+        let mut dyads = Vec::new();
         let zero = g.zero();
         let n = model.points.len();
         let mut points: Vec<[Id; 2]> = Vec::with_capacity(n);
@@ -250,8 +283,18 @@ impl Kinematics {
                             radius: lb,
                         },
                     );
-                    let (from_a, from_b) =
-                        dyad_offsets(g, circles, side, (&name, GuardKind::Crossing), &mut guards);
+                    let DyadOffsets {
+                        from_a,
+                        from_b,
+                        inv_det,
+                    } = dyad_offsets(g, circles, side, (&name, GuardKind::Crossing), &mut guards);
+                    let position = add2(g, points[a], from_a);
+                    dyads.push(DyadLoop {
+                        point: position,
+                        centres: [points[a], points[b]],
+                        offsets: [from_a, from_b],
+                        inv_det,
+                    });
                     for (centre, offset, len) in [(a, from_a, la), (b, from_b, lb)] {
                         let k = link_of(centre, i);
                         let inv = {
@@ -264,7 +307,7 @@ impl Kinematics {
                         });
                         local[k][1] = [len, zero];
                     }
-                    add2(g, points[a], from_a)
+                    position
                 }
                 PointKind::Rigid {
                     link,
@@ -441,6 +484,7 @@ impl Kinematics {
             com_local,
             com_world,
             guards,
+            dyads,
         }
     }
 

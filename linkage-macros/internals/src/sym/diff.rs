@@ -19,6 +19,14 @@ impl Differentiator {
         }
     }
 
+    /// Declares `d` to be d `id` / d var: a derivative known in a cheaper form than the one
+    /// differentiating `id`'s expression would give (it takes effect for everything
+    /// differentiated after it). A node already known keeps its derivative: both are exact
+    /// (a dyad about the origin, say, is its own offset from its centre, seeded twice).
+    pub fn seed(&mut self, id: Id, d: Id) {
+        self.memo.entry(id).or_insert(d);
+    }
+
     /// d `id` / d var.
     pub fn diff(&mut self, g: &mut Graph, id: Id) -> Id {
         if let Some(&d) = self.memo.get(&id) {
