@@ -4,8 +4,9 @@
 //! Every section and every field is optional (`#[serde(default)]`); unknown sections and fields
 //! are errors (`#[serde(deny_unknown_fields)]`), so a misspelt key never goes unnoticed.
 //! [`StudyConfig::validate`] checks every value before anything is computed or written and
-//! names the offending field and value. Units: SI (N, m, s, rad/s, N m/rad), angles in degrees
-//! where the field name ends in `_deg`.
+//! names the offending field and its value as written in the file ([`crate::written`]; a
+//! check over several fields shows each of them). Units: SI (N, m, s, rad/s, N m/rad), angles
+//! in degrees where the field name ends in `_deg`.
 //!
 //! ```toml
 //! [load]            # the patient's footplate force, N (E3, E4, E5, E7)
@@ -44,7 +45,10 @@
 //! ```
 
 use linkage_sim::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
+use crate::written::{shown, TomlSource};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+use std::fmt::Debug;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -65,8 +69,9 @@ pub enum ConfigError {
     #[error("invalid configuration value {field} = {value}: {reason}")]
     Invalid {
         field: &'static str,
+        /// The value as written in the file ([`crate::written`]), or as set in code.
         value: String,
-        reason: std::borrow::Cow<'static, str>,
+        reason: Cow<'static, str>,
     },
 }
 
@@ -410,82 +415,139 @@ pub struct StudyConfig {
 /// Largest number of rows of one table or samples of one simulation: more is a mistyped rate.
 pub const MAX_SAMPLES: f64 = 1e7;
 
-fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> ConfigError {
-    ConfigError::Invalid {
-        field,
-        value: value.to_string(),
-        reason: reason.into(),
-    }
+/// The checks of [`StudyConfig::validate`], with where the values were written: the errors show
+/// a value as written in the TOML document ([`crate::written`]), or as set in code without one.
+struct Check<'a, 'd> {
+    source: Option<&'a TomlSource<'d>>,
 }
 
-/// The simulator's integration steps over a run of `duration` s (`over` names it), `rate_hz x
-/// substeps` per second: refused beyond the sample limit, naming `sim.rate_hz` with its own
-/// value (not the product).
-fn sim_steps(s: &SimSettings, duration: f64, over: &str) -> Result<(), ConfigError> {
-    if s.rate_hz * s.substeps as f64 * duration > MAX_SAMPLES {
-        Err(ConfigError::Invalid {
-            field: "sim.rate_hz",
-            value: s.rate_hz.to_string(),
-            reason: format!(
-                "with sim.substeps = {} it gives more than 1e7 integration steps over {over}; lower it",
-                s.substeps
-            )
-            .into(),
-        })
-    } else {
-        Ok(())
+impl Check<'_, '_> {
+    fn written(&self, field: &str) -> Option<&str> {
+        self.source.and_then(|s| s.written(field))
     }
-}
 
-fn finite(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, v, "must be a finite number"))
+    /// `value` of `field` as an error shows it.
+    fn show(&self, field: &str, value: &dyn Debug) -> String {
+        match self.source {
+            Some(_) => shown(self.written(field), value),
+            None => format!("{value:?}"),
+        }
     }
-}
 
-fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, v, "must be finite and non-negative"))
-    }
-}
-
-fn positive(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(field, v, "must be finite and positive"))
-    }
-}
-
-fn samples(field: &'static str, rate: f64, duration: f64) -> Result<(), ConfigError> {
-    if rate * duration > MAX_SAMPLES {
-        Err(invalid(
+    fn invalid(
+        &self,
+        field: &'static str,
+        value: &dyn Debug,
+        reason: impl Into<Cow<'static, str>>,
+    ) -> ConfigError {
+        ConfigError::Invalid {
             field,
-            rate,
-            "gives more than 1e7 samples over the run; lower it",
-        ))
-    } else {
+            value: self.show(field, value),
+            reason: reason.into(),
+        }
+    }
+
+    /// A check over several fields failed: the error names the first of `fields` the document
+    /// sets (else the first) and shows the others, each with its value, after `reason`.
+    fn joint(&self, fields: &[(&'static str, &dyn Debug)], reason: &str) -> ConfigError {
+        let named = fields
+            .iter()
+            .position(|(f, _)| self.written(f).is_some())
+            .unwrap_or(0);
+        let others: Vec<String> = fields
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| i != named)
+            .map(|(_, (f, v))| format!("{f} = {}", self.show(f, *v)))
+            .collect();
+        let (field, value) = fields[named];
+        self.invalid(
+            field,
+            value,
+            format!("{reason} (with {})", others.join(", ")),
+        )
+    }
+
+    fn finite(&self, field: &'static str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.invalid(field, &v, "must be a finite number"))
+        }
+    }
+
+    fn non_negative(&self, field: &'static str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.invalid(field, &v, "must be finite and non-negative"))
+        }
+    }
+
+    fn positive(&self, field: &'static str, v: f64) -> Result<(), ConfigError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.invalid(field, &v, "must be finite and positive"))
+        }
+    }
+
+    /// A table sampled at `rate` (`rate_field`) over `duration` s (`duration_field`): refused
+    /// beyond [`MAX_SAMPLES`].
+    fn samples(
+        &self,
+        (rate_field, rate): (&'static str, f64),
+        (duration_field, duration): (&'static str, f64),
+    ) -> Result<(), ConfigError> {
+        if rate * duration > MAX_SAMPLES {
+            Err(self.joint(
+                &[(rate_field, &rate), (duration_field, &duration)],
+                &format!("{rate_field} x {duration_field} gives more than 1e7 samples; lower one of them"),
+            ))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The simulator's integration steps over a run of `duration` s, `rate_hz x substeps` per
+    /// second: refused beyond [`MAX_SAMPLES`]. `over` names the run's duration and `durations`
+    /// the fields it comes from; the error names `sim.rate_hz` with its own value (not the
+    /// product) unless only the others are written.
+    fn sim_steps(
+        &self,
+        s: &SimSettings,
+        duration: f64,
+        over: &str,
+        durations: &[(&'static str, &dyn Debug)],
+    ) -> Result<(), ConfigError> {
+        if s.rate_hz * s.substeps as f64 * duration > MAX_SAMPLES {
+            let mut fields: Vec<(&'static str, &dyn Debug)> =
+                vec![("sim.rate_hz", &s.rate_hz), ("sim.substeps", &s.substeps)];
+            fields.extend_from_slice(durations);
+            Err(self.joint(
+                &fields,
+                &format!("sim.rate_hz x sim.substeps x {over} gives more than 1e7 integration steps; lower one of them"),
+            ))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// A crank-angle step of a table, degrees.
+    fn step(&self, field: &'static str, v: f64) -> Result<(), ConfigError> {
+        self.positive(field, v)?;
+        if v > 360.0 {
+            return Err(self.invalid(field, &v, "must not exceed 360 degrees"));
+        }
+        if 360.0 / v > MAX_SAMPLES {
+            return Err(self.invalid(
+                field,
+                &v,
+                "gives more than 1e7 rows; use a larger step",
+            ));
+        }
         Ok(())
     }
-}
-
-fn step(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    positive(field, v)?;
-    if v > 360.0 {
-        return Err(invalid(field, v, "must not exceed 360 degrees"));
-    }
-    if 360.0 / v > MAX_SAMPLES {
-        return Err(invalid(
-            field,
-            v,
-            "gives more than 1e7 rows; use a larger step",
-        ));
-    }
-    Ok(())
 }
 
 impl StudyConfig {
@@ -505,13 +567,17 @@ impl StudyConfig {
         })
     }
 
-    /// Parses TOML text and validates it.
+    /// Parses TOML text and validates it; an invalid value is shown as written in `text`.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let config: Self = toml::from_str(text).map_err(|e| ConfigError::Parse {
+        let parse = |message: String| ConfigError::Parse {
             path: PathBuf::from("<text>"),
-            message: e.to_string().trim_end().to_string(),
+            message: message.trim_end().to_string(),
+        };
+        let config: Self = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let source = TomlSource::parse(text).map_err(|e| parse(e.to_string()))?;
+        config.check(&Check {
+            source: Some(&source),
         })?;
-        config.validate()?;
         Ok(config)
     }
 
@@ -520,134 +586,154 @@ impl StudyConfig {
         toml::to_string(self).expect("the configuration is plain data")
     }
 
-    /// Checks every value; the error names the first offending field and its value.
+    /// Checks every value; the error names the first offending field and its value (as set:
+    /// [`StudyConfig::from_toml`] shows the values as written in the file).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        finite("load.fx", self.load.fx)?;
-        finite("load.fy", self.load.fy)?;
+        self.check(&Check { source: None })
+    }
+
+    fn check(&self, c: &Check) -> Result<(), ConfigError> {
+        c.finite("load.fx", self.load.fx)?;
+        c.finite("load.fy", self.load.fy)?;
 
         let s = &self.sim;
-        positive("sim.rate_hz", s.rate_hz)?;
+        c.positive("sim.rate_hz", s.rate_hz)?;
         if s.substeps == 0 {
-            return Err(invalid("sim.substeps", 0, "must be at least 1"));
+            return Err(c.invalid("sim.substeps", &s.substeps, "must be at least 1"));
         }
         if s.substeps > 10_000 {
-            return Err(invalid("sim.substeps", s.substeps, "must be at most 10000"));
+            return Err(c.invalid("sim.substeps", &s.substeps, "must be at most 10000"));
         }
-        non_negative("sim.joint_damping", s.joint_damping)?;
+        c.non_negative("sim.joint_damping", s.joint_damping)?;
         if s.encoder_counts_per_rev != 0 && s.encoder_counts_per_rev < MIN_ENCODER_COUNTS {
-            return Err(invalid(
+            return Err(c.invalid(
                 "sim.encoder_counts_per_rev",
-                s.encoder_counts_per_rev,
+                &s.encoder_counts_per_rev,
                 "must be 0 (exact feedback) or at least 16 counts per revolution",
             ));
         }
-        non_negative("plant.foot_mass_kg", self.plant.foot_mass_kg)?;
+        c.non_negative("plant.foot_mass_kg", self.plant.foot_mass_kg)?;
 
-        step("e1.step_deg", self.e1.step_deg)?;
-        finite("e1.ik_q_deg", self.e1.ik_q_deg)?;
+        c.step("e1.step_deg", self.e1.step_deg)?;
+        c.finite("e1.ik_q_deg", self.e1.ik_q_deg)?;
         if !(2..=3600).contains(&self.e1.animation_frames) {
-            return Err(invalid(
+            return Err(c.invalid(
                 "e1.animation_frames",
-                self.e1.animation_frames,
+                &self.e1.animation_frames,
                 "must be between 2 and 3600",
             ));
         }
 
-        finite("e2.q0_deg", self.e2.q0_deg)?;
-        positive("e2.duration", self.e2.duration)?;
-        positive("e2.sample_rate_hz", self.e2.sample_rate_hz)?;
-        samples(
-            "e2.sample_rate_hz",
-            self.e2.sample_rate_hz,
-            self.e2.duration,
+        let e2 = &self.e2;
+        c.finite("e2.q0_deg", e2.q0_deg)?;
+        c.positive("e2.duration", e2.duration)?;
+        c.positive("e2.sample_rate_hz", e2.sample_rate_hz)?;
+        c.samples(
+            ("e2.sample_rate_hz", e2.sample_rate_hz),
+            ("e2.duration", e2.duration),
         )?;
-        let stop = self.e2.stop_short_deg;
-        non_negative("e2.stop_short_deg", stop)?;
+        let stop = e2.stop_short_deg;
+        c.non_negative("e2.stop_short_deg", stop)?;
         if stop > 0.0 && stop < MIN_STOP_SHORT_DEG {
-            return Err(invalid(
+            return Err(c.invalid(
                 "e2.stop_short_deg",
-                stop,
+                &stop,
                 "must be 0 (end at the dead centre) or at least 0.001 degrees (closer targets are snapped onto the dead centre)",
             ));
         }
         if stop >= 360.0 {
-            return Err(invalid(
+            return Err(c.invalid(
                 "e2.stop_short_deg",
-                stop,
+                &stop,
                 "must be less than the crank angle from e2.q0_deg to the folded dead centre (below 360 degrees)",
             ));
         }
-        if self.e2.profile == WristProfile::Quintic && self.e2.ends_at_dead_centre() {
-            return Err(invalid(
-                "e2.profile",
-                "quintic",
+        if e2.profile == WristProfile::Quintic && e2.ends_at_dead_centre() {
+            return Err(c.joint(
+                &[("e2.profile", &"quintic"), ("e2.stop_short_deg", &stop)],
                 "E2 ends at the folded dead centre, where the crank acceleration is unbounded with a quintic wrist profile (zero wrist velocity and acceleration at the end give q - q_dc ~ |t - T|^(3/2), so |qdd| ~ |t - T|^(-1/2)); use profile = \"cubic\" or stop short of the dead centre with e2.stop_short_deg > 0",
             ));
         }
-        sim_steps(s, self.e2.duration, "the E2 run (e2.duration)")?;
+        c.sim_steps(s, e2.duration, "e2.duration", &[("e2.duration", &e2.duration)])?;
 
         let g = &self.e4;
-        non_negative("e4.kp_low", g.kp_low)?;
-        non_negative("e4.kd_low", g.kd_low)?;
-        non_negative("e4.kp_high", g.kp_high)?;
-        non_negative("e4.kd_high", g.kd_high)?;
-        non_negative("e5.kp", self.e5.kp)?;
-        non_negative("e5.kv", self.e5.kv)?;
-        non_negative("e5.mismatch_foot_mass_kg", self.e5.mismatch_foot_mass_kg)?;
+        c.non_negative("e4.kp_low", g.kp_low)?;
+        c.non_negative("e4.kd_low", g.kd_low)?;
+        c.non_negative("e4.kp_high", g.kp_high)?;
+        c.non_negative("e4.kd_high", g.kd_high)?;
+        c.non_negative("e5.kp", self.e5.kp)?;
+        c.non_negative("e5.kv", self.e5.kv)?;
+        c.non_negative("e5.mismatch_foot_mass_kg", self.e5.mismatch_foot_mass_kg)?;
 
         let e6 = &self.e6;
-        finite("e6.q_deg", e6.q_deg)?;
-        non_negative("e6.force_n", e6.force_n)?;
+        c.finite("e6.q_deg", e6.q_deg)?;
+        c.non_negative("e6.force_n", e6.force_n)?;
         if e6.sweep_n.len() > 100 {
-            return Err(invalid(
+            return Err(c.invalid(
                 "e6.sweep_n",
-                format!("{} values", e6.sweep_n.len()),
-                "at most 100 forces",
+                &e6.sweep_n,
+                format!("has {} forces, at most 100", e6.sweep_n.len()),
             ));
         }
-        for &f in &e6.sweep_n {
-            if !(f.is_finite() && f >= 0.0) {
-                return Err(invalid(
-                    "e6.sweep_n",
-                    f,
-                    "every force magnitude must be finite and non-negative (set the direction with e6.direction_deg)",
-                ));
-            }
+        if let Some(k) = e6.sweep_n.iter().position(|f| !(f.is_finite() && *f >= 0.0)) {
+            let element = match c.source {
+                Some(src) => shown(src.written_element("e6.sweep_n", k), &e6.sweep_n[k]),
+                None => format!("{:?}", e6.sweep_n[k]),
+            };
+            return Err(c.invalid(
+                "e6.sweep_n",
+                &e6.sweep_n,
+                format!(
+                    "every force magnitude must be finite and non-negative (set the direction with e6.direction_deg); force {} of the list is {element}",
+                    k + 1
+                ),
+            ));
         }
-        finite("e6.direction_deg", e6.direction_deg)?;
-        positive("e6.duration", e6.duration)?;
-        sim_steps(s, e6.duration, "e6.duration")?;
-        positive("e6.impedance_k", e6.impedance_k)?;
-        non_negative("e6.impedance_b", e6.impedance_b)?;
+        c.finite("e6.direction_deg", e6.direction_deg)?;
+        c.positive("e6.duration", e6.duration)?;
+        c.sim_steps(s, e6.duration, "e6.duration", &[("e6.duration", &e6.duration)])?;
+        c.positive("e6.impedance_k", e6.impedance_k)?;
+        c.non_negative("e6.impedance_b", e6.impedance_b)?;
 
         let e7 = &self.e7;
-        positive("e7.cycle_time", e7.cycle_time)?;
-        finite("e7.q0_deg", e7.q0_deg)?;
-        positive("e7.sample_rate_hz", e7.sample_rate_hz)?;
-        samples("e7.sample_rate_hz", e7.sample_rate_hz, e7.cycle_time)?;
-        positive("e7.revolutions", e7.revolutions)?;
+        c.positive("e7.cycle_time", e7.cycle_time)?;
+        c.finite("e7.q0_deg", e7.q0_deg)?;
+        c.positive("e7.sample_rate_hz", e7.sample_rate_hz)?;
+        c.samples(
+            ("e7.sample_rate_hz", e7.sample_rate_hz),
+            ("e7.cycle_time", e7.cycle_time),
+        )?;
+        c.positive("e7.revolutions", e7.revolutions)?;
         if e7.revolutions > 1000.0 {
-            return Err(invalid(
+            return Err(c.invalid(
                 "e7.revolutions",
-                e7.revolutions,
+                &e7.revolutions,
                 "must be at most 1000",
             ));
         }
-        positive("e7.ramp_time", e7.ramp_time)?;
+        c.positive("e7.ramp_time", e7.ramp_time)?;
+        let cycle = [
+            ("e7.revolutions", &e7.revolutions as &dyn Debug),
+            ("e7.cycle_time", &e7.cycle_time),
+        ];
         if e7.ramp_time > e7.revolutions * e7.cycle_time {
-            return Err(invalid(
-                "e7.ramp_time",
-                e7.ramp_time,
-                "must not exceed e7.revolutions x e7.cycle_time",
+            let mut fields = vec![("e7.ramp_time", &e7.ramp_time as &dyn Debug)];
+            fields.extend_from_slice(&cycle);
+            return Err(c.joint(
+                &fields,
+                "e7.ramp_time must not exceed e7.revolutions x e7.cycle_time",
             ));
         }
-        sim_steps(
+        let mut durations = cycle.to_vec();
+        durations.push(("e7.ramp_time", &e7.ramp_time));
+        c.sim_steps(
             s,
             e7.revolutions * e7.cycle_time + e7.ramp_time,
-            "the E7 run (e7.revolutions x e7.cycle_time + e7.ramp_time)",
+            "(e7.revolutions x e7.cycle_time + e7.ramp_time)",
+            &durations,
         )?;
 
-        step("e8.step_deg", self.e8.step_deg)?;
+        c.step("e8.step_deg", self.e8.step_deg)?;
         Ok(())
     }
 }
@@ -710,7 +796,7 @@ mod tests {
         ] {
             let m = msg(text);
             for w in [
-                "e2.profile = quintic",
+                "e2.profile = \"quintic\"",
                 "crank acceleration is unbounded",
                 "quintic wrist profile",
                 "profile = \"cubic\"",
@@ -729,51 +815,143 @@ mod tests {
         }
     }
 
+    /// One test per error path of [`StudyConfig::validate`]: `name: toml => [texts]`, each text
+    /// in the message (the field with its value exactly as written, and for a check over several
+    /// fields the others, as written or as defaults).
+    macro_rules! refused {
+        ($($name:ident: $toml:expr => [$($want:expr),+ $(,)?];)+) => {$(
+            #[test]
+            fn $name() {
+                let m = StudyConfig::from_toml($toml).unwrap_err().to_string();
+                assert!(m.starts_with("invalid configuration value "), "{m}");
+                $(assert!(m.contains($want), "`{}` not in: {m}", $want);)+
+            }
+        )+};
+    }
+
+    refused! {
+        load_fx_not_finite: "[load]\nfx = inf\n" => ["load.fx = inf: must be a finite number"];
+        load_fy_not_finite: "load.fy = -nan\n" => ["load.fy = -nan: "];
+        sim_rate_hz_not_positive: "[sim]\nrate_hz = -0.0\n" => ["sim.rate_hz = -0.0: must be finite and positive"];
+        sim_rate_hz_zero: "[sim]\nrate_hz = 0\n" => ["sim.rate_hz = 0: "];
+        sim_substeps_zero: "[sim]\nsubsteps = 0x0\n" => ["sim.substeps = 0x0: must be at least 1"];
+        sim_substeps_too_many: "[sim]\nsubsteps = 10_001\n" => ["sim.substeps = 10_001: must be at most 10000"];
+        sim_joint_damping_negative: "[sim]\njoint_damping = -1e-3\n" => ["sim.joint_damping = -1e-3: "];
+        sim_encoder_counts_too_few: "[sim]\nencoder_counts_per_rev = 0b11\n" => ["sim.encoder_counts_per_rev = 0b11: must be 0 (exact feedback) or at least 16"];
+        plant_foot_mass_negative: "[plant]\nfoot_mass_kg = -1.5e0\n" => ["plant.foot_mass_kg = -1.5e0: "];
+        e1_step_not_positive: "[e1]\nstep_deg = 0e0\n" => ["e1.step_deg = 0e0: must be finite and positive"];
+        e1_step_above_a_turn: "[e1]\nstep_deg = 3.6e3\n" => ["e1.step_deg = 3.6e3: must not exceed 360 degrees"];
+        e1_step_too_many_rows: "[e1]\nstep_deg = 1e-5\n" => ["e1.step_deg = 1e-5: gives more than 1e7 rows"];
+        e1_ik_q_not_finite: "[e1]\nik_q_deg = nan\n" => ["e1.ik_q_deg = nan: "];
+        e1_animation_frames_out_of_range: "[e1]\nanimation_frames = 3_601\n" => ["e1.animation_frames = 3_601: must be between 2 and 3600"];
+        e2_q0_not_finite: "[e2]\nq0_deg = +inf\n" => ["e2.q0_deg = +inf: "];
+        e2_duration_not_positive: "[e2]\nduration = -0.0\n" => ["e2.duration = -0.0: "];
+        e2_sample_rate_not_positive: "[e2]\nsample_rate_hz = 0.0\n" => ["e2.sample_rate_hz = 0.0: "];
+        e2_sample_rate_too_many_samples: "[e2]\nsample_rate_hz = 1e9\n" => [
+            "e2.sample_rate_hz = 1e9: e2.sample_rate_hz x e2.duration gives more than 1e7 samples",
+            "(with e2.duration = 1.0 (default))",
+        ];
+        e2_duration_too_many_samples: "[e2]\nsample_rate_hz = 1e4\nduration = 1_001.0\n" => [
+            "e2.sample_rate_hz = 1e4: ", "(with e2.duration = 1_001.0)",
+        ];
+        e2_stop_short_negative: "[e2]\nstop_short_deg = -1E-3\n" => ["e2.stop_short_deg = -1E-3: must be finite and non-negative"];
+        e2_stop_short_too_close: "[e2]\nstop_short_deg = 5e-4\n" => ["e2.stop_short_deg = 5e-4: must be 0 (end at the dead centre) or at least 0.001"];
+        e2_stop_short_a_turn: "[e2]\nstop_short_deg = 3.6e2\n" => ["e2.stop_short_deg = 3.6e2: must be less than"];
+        e2_quintic_to_the_dead_centre: "[e2]\nprofile = 'quintic'\n" => [
+            "e2.profile = 'quintic': E2 ends at the folded dead centre",
+            "(with e2.stop_short_deg = 0.0 (default))",
+        ];
+        e2_quintic_with_no_stop: "[e2]\nprofile = \"quintic\"\nstop_short_deg = 0e0\n" => [
+            "e2.profile = \"quintic\": ", "(with e2.stop_short_deg = 0e0)",
+        ];
+        // Issue 9's example: the simulator's rate as written, not multiplied by its substeps.
+        sim_rate_hz_too_many_steps_over_e2: "[sim]\nrate_hz = 1e9\n" => [
+            "sim.rate_hz = 1e9: sim.rate_hz x sim.substeps x e2.duration gives more than 1e7 integration steps",
+            "(with sim.substeps = 10 (default), e2.duration = 1.0 (default))",
+        ];
+        e2_duration_too_many_steps: "[e2]\nduration = 1_001.0\n" => [
+            "e2.duration = 1_001.0: sim.rate_hz x sim.substeps x e2.duration",
+            "(with sim.rate_hz = 1000.0 (default), sim.substeps = 10 (default))",
+        ];
+        sim_substeps_written_too_many_steps: "[sim]\nsubsteps = 1_0_000\n[e2]\nduration = 2.0\n" => [
+            "sim.substeps = 1_0_000: ", "sim.rate_hz = 1000.0 (default)", "e2.duration = 2.0)",
+        ];
+        e4_kp_low_negative: "[e4]\nkp_low = -5.0\n" => ["e4.kp_low = -5.0: "];
+        e4_kd_low_negative: "[e4]\nkd_low = -0.5e1\n" => ["e4.kd_low = -0.5e1: "];
+        e4_kp_high_negative: "[e4]\nkp_high = -1_000\n" => ["e4.kp_high = -1_000: "];
+        e4_kd_high_not_finite: "[e4]\nkd_high = inf\n" => ["e4.kd_high = inf: "];
+        e5_kp_negative: "[e5]\nkp = -1e2\n" => ["e5.kp = -1e2: "];
+        e5_kv_not_a_number: "[e5]\nkv = nan\n" => ["e5.kv = nan: "];
+        e5_mismatch_foot_not_finite: "[e5]\nmismatch_foot_mass_kg = +inf\n" => ["e5.mismatch_foot_mass_kg = +inf: "];
+        e6_q_not_finite: "[e6]\nq_deg = -inf\n" => ["e6.q_deg = -inf: "];
+        e6_force_negative: "[e6]\nforce_n = -1_0.0\n" => ["e6.force_n = -1_0.0: "];
+        e6_sweep_too_long: &format!("[e6]\nsweep_n = [{}1e0]\n", "0.0, ".repeat(100)) => [
+            "e6.sweep_n = [0.0, 0.0, ", "1e0]: has 101 forces, at most 100",
+        ];
+        e6_sweep_force_negative: "[e6]\nsweep_n = [10.0, -1.0e0]\n" => [
+            "e6.sweep_n = [10.0, -1.0e0]: every force magnitude must be finite and non-negative",
+            "force 2 of the list is -1.0e0",
+        ];
+        e6_direction_not_finite: "[e6]\ndirection_deg = nan\n" => ["e6.direction_deg = nan: "];
+        e6_duration_not_positive: "[e6]\nduration = -4_0.0\n" => ["e6.duration = -4_0.0: "];
+        e6_duration_too_many_steps: "[e6]\nduration = 2e3\n" => [
+            "e6.duration = 2e3: sim.rate_hz x sim.substeps x e6.duration gives more than 1e7 integration steps",
+        ];
+        e6_impedance_k_not_positive: "[e6]\nimpedance_k = -0.0\n" => ["e6.impedance_k = -0.0: "];
+        e6_impedance_b_negative: "[e6]\nimpedance_b = -1.5E2\n" => ["e6.impedance_b = -1.5E2: "];
+        e7_cycle_time_not_positive: "[e7]\ncycle_time = -1.8\n" => ["e7.cycle_time = -1.8: "];
+        e7_q0_not_finite: "[e7]\nq0_deg = inf\n" => ["e7.q0_deg = inf: "];
+        e7_sample_rate_not_positive: "[e7]\nsample_rate_hz = -1e3\n" => ["e7.sample_rate_hz = -1e3: "];
+        e7_cycle_time_too_many_samples: "[e7]\ncycle_time = 1e5\n" => [
+            "e7.cycle_time = 1e5: e7.sample_rate_hz x e7.cycle_time gives more than 1e7 samples",
+            "(with e7.sample_rate_hz = 1000.0 (default))",
+        ];
+        e7_revolutions_not_positive: "[e7]\nrevolutions = 0\n" => ["e7.revolutions = 0: "];
+        e7_revolutions_too_many: "[e7]\nrevolutions = 1_001\n" => ["e7.revolutions = 1_001: must be at most 1000"];
+        e7_ramp_time_not_positive: "[e7]\nramp_time = -0.0\n" => ["e7.ramp_time = -0.0: "];
+        e7_ramp_time_too_long: "[e7]\nramp_time = 1e2\n" => [
+            "e7.ramp_time = 1e2: e7.ramp_time must not exceed e7.revolutions x e7.cycle_time",
+            "(with e7.revolutions = 3.0 (default), e7.cycle_time = 1.8 (default))",
+        ];
+        e7_revolutions_shorter_than_the_ramps: "[e7]\nrevolutions = 2.5e-1\n" => [
+            "e7.revolutions = 2.5e-1: e7.ramp_time must not exceed",
+            "e7.ramp_time = 0.9 (default)",
+        ];
+        e7_revolutions_too_many_steps: "[e7]\nrevolutions = 1e3\n" => [
+            "e7.revolutions = 1e3: sim.rate_hz x sim.substeps x (e7.revolutions x e7.cycle_time + e7.ramp_time)",
+            "sim.rate_hz = 1000.0 (default)",
+        ];
+        e8_step_not_positive: "[e8]\nstep_deg = -1\n" => ["e8.step_deg = -1: "];
+        // An inline table and dotted keys are the same fields.
+        inline_table: "sim = { rate_hz = 2e6, substeps = 1 }\n" => ["sim.rate_hz = 2e6: ", "sim.substeps = 1,"];
+        dotted_keys: "e4.kp_high = -2E4\n" => ["e4.kp_high = -2E4: "];
+    }
+
     #[test]
-    fn bad_values_name_the_field_and_the_value() {
-        let msg = |t: &str| StudyConfig::from_toml(t).unwrap_err().to_string();
-        let m = msg("[e4]\nkp_low = -5.0\n");
-        assert!(m.contains("e4.kp_low") && m.contains("-5"), "{m}");
-        let m = msg("[sim]\nrate_hz = 0\n");
-        assert!(m.contains("sim.rate_hz") && m.contains("= 0"), "{m}");
-        let m = msg("[sim]\nsubsteps = 0\n");
-        assert!(m.contains("sim.substeps"), "{m}");
-        let m = msg("[e5]\nkv = nan\n");
-        assert!(m.contains("e5.kv") && m.contains("NaN"), "{m}");
-        let m = msg("[e6]\nsweep_n = [10.0, -1.0]\n");
-        assert!(m.contains("e6.sweep_n") && m.contains("-1"), "{m}");
-        let m = msg("[e7]\nramp_time = 100.0\n");
-        assert!(m.contains("e7.ramp_time"), "{m}");
-        let m = msg("[e2]\nsample_rate_hz = 1e9\n");
-        assert!(m.contains("e2.sample_rate_hz"), "{m}");
-        // The simulator's rate is reported as set, not multiplied by its substeps.
-        let m = msg("[sim]\nrate_hz = 1e9\nsubsteps = 10\n");
+    fn a_configuration_set_in_code_shows_its_values() {
+        let mut c = StudyConfig::default();
+        c.sim.rate_hz = 1e9;
+        let m = c.validate().unwrap_err().to_string();
         assert!(
-            m.contains("sim.rate_hz = 1000000000:") && m.contains("with sim.substeps = 10"),
+            m.contains("sim.rate_hz = 1000000000.0: ")
+                && m.contains("(with sim.substeps = 10, e2.duration = 1.0)"),
             "{m}"
         );
-        // Unknown keys and sections, wrong types.
+    }
+
+    #[test]
+    fn what_the_parser_refuses_is_quoted_by_it() {
+        let msg = |t: &str| StudyConfig::from_toml(t).unwrap_err().to_string();
+        // Unknown keys and sections, wrong types, unknown names.
         let m = msg("[e4]\nkp_hgh = 1.0\n");
         assert!(m.contains("kp_hgh"), "{m}");
         let m = msg("[e9]\nx = 1\n");
         assert!(m.contains("e9"), "{m}");
         let m = msg("[sim]\nsubsteps = -3\n");
-        assert!(m.contains("substeps") || m.contains("-3"), "{m}");
-        let m = msg("[sim]\nencoder_counts_per_rev = 3\n");
-        assert!(
-            m.contains("sim.encoder_counts_per_rev") && m.contains("= 3"),
-            "{m}"
-        );
-        assert!(StudyConfig::from_toml("[sim]\nencoder_counts_per_rev = 16\n").is_ok());
-        let m = msg("[plant]\nfoot_mass_kg = -1.5\n");
-        assert!(
-            m.contains("plant.foot_mass_kg") && m.contains("-1.5"),
-            "{m}"
-        );
-        let m = msg("[e5]\nmismatch_foot_mass_kg = inf\n");
-        assert!(m.contains("e5.mismatch_foot_mass_kg"), "{m}");
+        assert!(m.contains("substeps") && m.contains("-3"), "{m}");
         let m = msg("[e7]\ndirection = \"up\"\n");
         assert!(m.contains("up"), "{m}");
+        assert!(StudyConfig::from_toml("[sim]\nencoder_counts_per_rev = 16\n").is_ok());
     }
 
     #[test]

@@ -45,6 +45,8 @@
 //! - `summary`: [`Computed`], everything a study computed, and its summary and notes.
 //! - `output`: writing the files ([`Computed::write`], [`check_out_dir`]).
 //! - `helpers`: grids, statistics and log tables shared by the experiments.
+//! - `written`: a value as the user wrote it ([`written::Written`], [`written::TomlSource`]), for
+//!   the errors of the configuration and of the command line.
 //! - `config` and `e1_kinematics` ... `e8_force_map`: the settings and the experiments.
 //!
 //! [`WithFootMass`]: linkage_sim::WithFootMass
@@ -60,6 +62,7 @@ pub mod e6_stiffness;
 pub mod e7_cycle;
 pub mod e8_force_map;
 pub mod report;
+pub mod written;
 
 mod context;
 mod experiment;

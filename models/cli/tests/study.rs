@@ -751,7 +751,7 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
         (
             vec!["--config".into(), quintic],
             vec![
-                "e2.profile = quintic",
+                "e2.profile = \"quintic\"",
                 "crank acceleration is unbounded",
                 "profile = \"cubic\"",
                 "e2.stop_short_deg > 0",
