@@ -10,7 +10,7 @@
 
 use super::CliError;
 use linkage_sim::Model;
-use linkage_study::{self as study, Experiment, StudyConfig, StudyError};
+use linkage_study::{self as study, ConfigError, Experiment, StudyConfig, StudyError};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -45,7 +45,13 @@ fn cli_error(e: StudyError) -> CliError {
 pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let experiments = Experiment::parse_list(&args.experiments).map_err(cli_error)?;
     let config = match &args.config {
-        Some(path) => StudyConfig::from_file(path).map_err(|e| cli_error(e.into()))?,
+        Some(path) => StudyConfig::from_file(path).map_err(|e| match e {
+            // The reading and parsing errors name the file; a bad value is named here.
+            ConfigError::Invalid { .. } => {
+                CliError::Usage(format!("--config {}: {e}", path.display()))
+            }
+            e => cli_error(e.into()),
+        })?,
         None => StudyConfig::default(),
     };
     if args.print_config {

@@ -733,6 +733,8 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
         "short.toml",
         "[e2]\nprofile = \"quintic\"\nstop_short_deg = 1e-5\n",
     );
+    let rate = toml("rate.toml", "[sim]\nrate_hz = 1e9\n");
+    let rate_named = format!("--config {rate}: invalid configuration value sim.rate_hz = 1e9: ");
     let missing = base.join("missing.toml").to_str().unwrap().to_string();
     let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
         (vec!["--config".into(), neg], vec!["e4.kp_high", "-5"]),
@@ -762,6 +764,14 @@ fn bad_settings_fail_clearly_and_touch_no_file() {
             vec!["e2.stop_short_deg", "at least 0.001"],
         ),
         (vec!["--config".into(), missing], vec!["missing.toml"]),
+        // Issue 9's example: the value as written, not the rate times the substeps.
+        (
+            vec!["--config".into(), rate],
+            vec![
+                rate_named.as_str(),
+                "(with sim.substeps = 10 (default), e2.duration = 1.0 (default))",
+            ],
+        ),
         (
             vec!["--model".into(), "nope".into()],
             vec!["unknown model", "gait-trainer"],

@@ -12,6 +12,7 @@ use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
 use linkage_synth::search::{SearchConfig, MIN_BUDGET, MIN_LINK_SPAN};
 use serde::Deserialize;
 use std::path::Path;
+use linkage_study::written::{shown, Written};
 use toml::Spanned;
 
 /// Where the footplate load of the motor-effort objective comes from.
@@ -103,112 +104,123 @@ impl Settings {
     /// The defaults overridden by the TOML `text`.
     ///
     /// # Errors
-    /// A message naming the key and its value as written (or the parser's message, which
-    /// shows the line).
+    /// A message naming the key and its value as written ([`linkage_study::written`]; for a
+    /// check over two keys, the other one too), or the parser's message, which shows the line.
     pub fn from_toml(text: &str) -> Result<Settings, String> {
         let file: File = toml::from_str(text).map_err(|e| e.to_string().trim_end().to_string())?;
         let mut s = Settings::default();
-        // The value as written in the file.
-        let written = |span: std::ops::Range<usize>| text[span].trim().to_string();
-        let bad = |key: &str, span: std::ops::Range<usize>, reason: &str| {
-            format!("{key} = {}: {reason}", written(span))
-        };
-        if let Some(v) = &file.seed {
-            s.search.seed = *v.get_ref();
+        let defaults = Settings::default();
+        fn w<T>(text: &str, v: Option<Spanned<T>>) -> Option<Written<T>> {
+            v.map(|v| Written::in_toml(text, v))
         }
-        if let Some(v) = &file.budget {
-            s.search.budget = check_budget(*v.get_ref()).map_err(|r| bad("budget", v.span(), r))?;
+        let bad = |key: &str, v: &dyn std::fmt::Display, reason: &str| format!("{key} = {v}: {reason}");
+        if let Some(v) = w(text, file.seed) {
+            s.search.seed = v.get();
         }
-        if let Some(v) = &file.min_transmission_deg {
-            let x = *v.get_ref();
+        if let Some(v) = w(text, file.budget) {
+            s.search.budget = check_budget(v.get()).map_err(|r| bad("budget", &v, r))?;
+        }
+        if let Some(v) = w(text, file.min_transmission_deg) {
+            let x = v.get();
             if !(x.is_finite() && (0.0..90.0).contains(&x)) {
                 return Err(bad(
                     "min_transmission_deg",
-                    v.span(),
+                    &v,
                     "must be at least 0 and below 90 degrees",
                 ));
             }
             s.search.min_transmission_deg = x;
         }
-        if let Some(v) = &file.min_link_m {
-            let x = *v.get_ref();
-            if !(x.is_finite() && x > 0.0) {
-                return Err(bad("min_link_m", v.span(), "must be a positive length, m"));
+        let min_link = w(text, file.min_link_m);
+        let max_link = w(text, file.max_link_m);
+        for (key, v, slot) in [
+            ("min_link_m", &min_link, &mut s.search.min_link),
+            ("max_link_m", &max_link, &mut s.search.max_link),
+        ] {
+            if let Some(v) = v {
+                let x = v.get();
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(bad(key, v, "must be a positive length, m"));
+                }
+                *slot = x;
             }
-            s.search.min_link = x;
-        }
-        if let Some(v) = &file.max_link_m {
-            let x = *v.get_ref();
-            if !(x.is_finite() && x > 0.0) {
-                return Err(bad("max_link_m", v.span(), "must be a positive length, m"));
-            }
-            s.search.max_link = x;
         }
         if s.search.max_link < s.search.min_link + MIN_LINK_SPAN {
-            let (key, span) = match (&file.max_link_m, &file.min_link_m) {
-                (Some(v), _) => ("max_link_m", v.span()),
-                (None, Some(v)) => ("min_link_m", v.span()),
+            let (key, v, other, other_v) = match (&max_link, &min_link) {
+                (Some(v), min) => (
+                    "max_link_m",
+                    v,
+                    "min_link_m",
+                    shown(min.as_ref().map(Written::text), &defaults.search.min_link),
+                ),
+                (None, Some(v)) => (
+                    "min_link_m",
+                    v,
+                    "max_link_m",
+                    shown(None, &defaults.search.max_link),
+                ),
                 (None, None) => unreachable!("the defaults are ordered"),
             };
             return Err(bad(
                 key,
-                span,
-                &format!(
-                    "max_link_m must exceed min_link_m by at least 1 mm (here {} and {} m)",
-                    s.search.max_link, s.search.min_link
-                ),
+                v,
+                &format!("max_link_m must exceed min_link_m by at least 1 mm (with {other} = {other_v})"),
             ));
         }
-        for (key, v, slot) in [
-            ("footprint_min_m", &file.footprint_min_m, 0),
-            ("footprint_max_m", &file.footprint_max_m, 1),
-        ] {
+        let footprint = [w(text, file.footprint_min_m), w(text, file.footprint_max_m)];
+        for (slot, (key, v)) in ["footprint_min_m", "footprint_max_m"]
+            .into_iter()
+            .zip(&footprint)
+            .enumerate()
+        {
             if let Some(v) = v {
-                if !v.get_ref().iter().all(|c| c.is_finite()) {
-                    return Err(bad(
-                        key,
-                        v.span(),
-                        "must be two finite coordinates [x, y], m",
-                    ));
+                if !v.value().iter().all(|c| c.is_finite()) {
+                    return Err(bad(key, v, "must be two finite coordinates [x, y], m"));
                 }
-                s.search.footprint[slot] = *v.get_ref();
+                s.search.footprint[slot] = v.get();
             }
         }
         let [lo, hi] = s.search.footprint;
         if !(lo[0] < hi[0] && lo[1] < hi[1]) {
-            let (key, span) = match (&file.footprint_max_m, &file.footprint_min_m) {
-                (Some(v), _) => ("footprint_max_m", v.span()),
-                (None, Some(v)) => ("footprint_min_m", v.span()),
-                (None, None) => unreachable!("the default footprint is not empty"),
+            let (key, v, other, other_v) = match &footprint {
+                [min, Some(v)] => (
+                    "footprint_max_m",
+                    v,
+                    "footprint_min_m",
+                    shown(min.as_ref().map(Written::text), &defaults.search.footprint[0]),
+                ),
+                [Some(v), None] => (
+                    "footprint_min_m",
+                    v,
+                    "footprint_max_m",
+                    shown(None, &defaults.search.footprint[1]),
+                ),
+                [None, None] => unreachable!("the default footprint is not empty"),
             };
             return Err(bad(
                 key,
-                span,
+                v,
                 &format!(
-                    "the footprint's max corner must be above and right of its min corner (here {hi:?} and {lo:?} m)"
+                    "the footprint's max corner must be above and right of its min corner (with {other} = {other_v})"
                 ),
             ));
         }
-        if let Some(v) = &file.body_weight_support {
-            let x = *v.get_ref();
+        if let Some(v) = w(text, file.body_weight_support) {
+            let x = v.get();
             if !(0.0..=1.0).contains(&x) {
-                return Err(bad("body_weight_support", v.span(), "must be in [0, 1]"));
+                return Err(bad("body_weight_support", &v, "must be in [0, 1]"));
             }
             s.body_weight_support = x;
         }
-        if let Some(v) = &file.kg_per_m {
-            let x = *v.get_ref();
+        if let Some(v) = w(text, file.kg_per_m) {
+            let x = v.get();
             if !(x.is_finite() && x >= 0.0) {
-                return Err(bad(
-                    "kg_per_m",
-                    v.span(),
-                    "must be finite and non-negative, kg/m",
-                ));
+                return Err(bad("kg_per_m", &v, "must be finite and non-negative, kg/m"));
             }
             s.mass = MassModel { kg_per_m: x };
         }
-        if let Some(v) = &file.load {
-            s.load = *v.get_ref();
+        if let Some(v) = file.load {
+            s.load = v.into_inner();
         }
         Ok(s)
     }
@@ -309,24 +321,83 @@ mod tests {
         );
     }
 
+    /// Every error path of [`Settings::from_toml`], one row each: the file and the whole message.
     #[test]
     fn bad_values_name_the_key_and_the_value_as_written() {
+        for (text, want) in [
+            (
+                "budget = 999",
+                "budget = 999: must be at least 1000 evaluations",
+            ),
+            (
+                "budget = 100_000_001",
+                "budget = 100_000_001: must be at most 100000000 evaluations",
+            ),
+            (
+                "min_transmission_deg = 9.5e1",
+                "min_transmission_deg = 9.5e1: must be at least 0 and below 90 degrees",
+            ),
+            (
+                "min_transmission_deg = -0.5",
+                "min_transmission_deg = -0.5: must be at least 0 and below 90 degrees",
+            ),
+            (
+                "min_link_m = -0.0",
+                "min_link_m = -0.0: must be a positive length, m",
+            ),
+            (
+                "max_link_m = inf",
+                "max_link_m = inf: must be a positive length, m",
+            ),
+            (
+                "min_link_m = 0.5\nmax_link_m = 0.40",
+                "max_link_m = 0.40: max_link_m must exceed min_link_m by at least 1 mm (with min_link_m = 0.5)",
+            ),
+            (
+                "max_link_m = 5e-2",
+                "max_link_m = 5e-2: max_link_m must exceed min_link_m by at least 1 mm (with min_link_m = 0.05 (default))",
+            ),
+            (
+                "min_link_m = 1_0.0",
+                "min_link_m = 1_0.0: max_link_m must exceed min_link_m by at least 1 mm (with max_link_m = 1.0 (default))",
+            ),
+            (
+                "footprint_min_m = [0.0, nan]",
+                "footprint_min_m = [0.0, nan]: must be two finite coordinates [x, y], m",
+            ),
+            (
+                "footprint_max_m = [ -inf,0 ]",
+                "footprint_max_m = [ -inf,0 ]: must be two finite coordinates [x, y], m",
+            ),
+            (
+                "footprint_min_m = [0.5, 0.0]\nfootprint_max_m = [0.2, 1e0]",
+                "footprint_max_m = [0.2, 1e0]: the footprint's max corner must be above and right of its min corner (with footprint_min_m = [0.5, 0.0])",
+            ),
+            (
+                "footprint_max_m = [-1e1, 0]",
+                "footprint_max_m = [-1e1, 0]: the footprint's max corner must be above and right of its min corner (with footprint_min_m = [-1.0, -1.6] (default))",
+            ),
+            (
+                "footprint_min_m = [0, 0]",
+                "footprint_min_m = [0, 0]: the footprint's max corner must be above and right of its min corner (with footprint_max_m = [1.0, 0.0] (default))",
+            ),
+            (
+                "body_weight_support = 1.5",
+                "body_weight_support = 1.5: must be in [0, 1]",
+            ),
+            (
+                "body_weight_support = nan",
+                "body_weight_support = nan: must be in [0, 1]",
+            ),
+            (
+                "kg_per_m = -1",
+                "kg_per_m = -1: must be finite and non-negative, kg/m",
+            ),
+        ] {
+            assert_eq!(Settings::from_toml(text).unwrap_err(), want, "{text}");
+        }
+        // What the parser refuses, it quotes with its line.
         let err = |t: &str| Settings::from_toml(t).unwrap_err();
-        assert_eq!(
-            err("min_transmission_deg = 9.5e1"),
-            "min_transmission_deg = 9.5e1: must be at least 0 and below 90 degrees"
-        );
-        assert_eq!(
-            err("budget = 999"),
-            "budget = 999: must be at least 1000 evaluations"
-        );
-        assert!(err("min_link_m = 0.5\nmax_link_m = 0.40").starts_with("max_link_m = 0.40: "));
-        assert!(err("footprint_min_m = [0.0, nan]").starts_with("footprint_min_m = [0.0, nan]: "));
-        assert_eq!(
-            err("body_weight_support = 1.5"),
-            "body_weight_support = 1.5: must be in [0, 1]"
-        );
-        assert!(err("kg_per_m = -1").starts_with("kg_per_m = -1: "));
         let e = err("colour = 3");
         assert!(e.contains("unknown field `colour`"), "{e}");
         let e = err("load = \"heavy\"");
