@@ -44,8 +44,8 @@
 //! mismatch_foot_mass_kg = 1.5  # the extra CTC run with a foot unknown to it (0: no such run)
 //! ```
 
-use linkage_sim::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
 use crate::written::{shown, TomlSource};
+use linkage_sim::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 use std::fmt::Debug;
@@ -540,11 +540,7 @@ impl Check<'_, '_> {
             return Err(self.invalid(field, &v, "must not exceed 360 degrees"));
         }
         if 360.0 / v > MAX_SAMPLES {
-            return Err(self.invalid(
-                field,
-                &v,
-                "gives more than 1e7 rows; use a larger step",
-            ));
+            return Err(self.invalid(field, &v, "gives more than 1e7 rows; use a larger step"));
         }
         Ok(())
     }
@@ -654,7 +650,12 @@ impl StudyConfig {
                 "E2 ends at the folded dead centre, where the crank acceleration is unbounded with a quintic wrist profile (zero wrist velocity and acceleration at the end give q - q_dc ~ |t - T|^(3/2), so |qdd| ~ |t - T|^(-1/2)); use profile = \"cubic\" or stop short of the dead centre with e2.stop_short_deg > 0",
             ));
         }
-        c.sim_steps(s, e2.duration, "e2.duration", &[("e2.duration", &e2.duration)])?;
+        c.sim_steps(
+            s,
+            e2.duration,
+            "e2.duration",
+            &[("e2.duration", &e2.duration)],
+        )?;
 
         let g = &self.e4;
         c.non_negative("e4.kp_low", g.kp_low)?;
@@ -675,7 +676,11 @@ impl StudyConfig {
                 format!("has {} forces, at most 100", e6.sweep_n.len()),
             ));
         }
-        if let Some(k) = e6.sweep_n.iter().position(|f| !(f.is_finite() && *f >= 0.0)) {
+        if let Some(k) = e6
+            .sweep_n
+            .iter()
+            .position(|f| !(f.is_finite() && *f >= 0.0))
+        {
             let element = match c.source {
                 Some(src) => shown(src.written_element("e6.sweep_n", k), &e6.sweep_n[k]),
                 None => format!("{:?}", e6.sweep_n[k]),
@@ -691,7 +696,12 @@ impl StudyConfig {
         }
         c.finite("e6.direction_deg", e6.direction_deg)?;
         c.positive("e6.duration", e6.duration)?;
-        c.sim_steps(s, e6.duration, "e6.duration", &[("e6.duration", &e6.duration)])?;
+        c.sim_steps(
+            s,
+            e6.duration,
+            "e6.duration",
+            &[("e6.duration", &e6.duration)],
+        )?;
         c.positive("e6.impedance_k", e6.impedance_k)?;
         c.non_negative("e6.impedance_b", e6.impedance_b)?;
 
@@ -705,11 +715,7 @@ impl StudyConfig {
         )?;
         c.positive("e7.revolutions", e7.revolutions)?;
         if e7.revolutions > 1000.0 {
-            return Err(c.invalid(
-                "e7.revolutions",
-                &e7.revolutions,
-                "must be at most 1000",
-            ));
+            return Err(c.invalid("e7.revolutions", &e7.revolutions, "must be at most 1000"));
         }
         c.positive("e7.ramp_time", e7.ramp_time)?;
         let cycle = [

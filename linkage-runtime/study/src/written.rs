@@ -118,8 +118,7 @@ impl<'d> TomlSource<'d> {
     /// The text of the value at `path` (dotted keys, e.g. `sim.rate_hz`), if the document sets
     /// it.
     pub fn written(&self, path: &str) -> Option<&'d str> {
-        self.find(path)
-            .map(|v| toml_text(self.document, v.span()))
+        self.find(path).map(|v| toml_text(self.document, v.span()))
     }
 
     /// The text of element `index` of the array at `path`, if the document sets it.

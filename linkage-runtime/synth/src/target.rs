@@ -67,6 +67,8 @@ pub fn read_target(text: &str) -> Result<Target, TargetError> {
         t: Vec::new(),
         points: Vec::new(),
     };
+    // The t of the line before, as written there.
+    let mut prev_t = "";
     for (i, line) in lines {
         let line_no = i + 1;
         let bad = |reason: String| TargetError::Line {
@@ -85,14 +87,13 @@ pub fn read_target(text: &str) -> Result<Target, TargetError> {
                 .filter(|x| x.is_finite())
                 .ok_or_else(|| bad(format!("{name} = `{f}` is not a finite number")))?;
         }
-        if let Some(&prev) = target.t.last() {
-            if v[0] <= prev {
-                return Err(bad(format!(
-                    "t = {} s does not increase (the line before has t = {prev} s)",
-                    fields[0]
-                )));
-            }
+        if target.t.last().is_some_and(|&prev| v[0] <= prev) {
+            return Err(bad(format!(
+                "t = {} s does not increase (the line before has t = {prev_t} s)",
+                fields[0]
+            )));
         }
+        prev_t = fields[0];
         target.t.push(v[0]);
         target.points.push([v[1], v[2]]);
     }
@@ -145,6 +146,24 @@ mod tests {
         assert_eq!(
             err(&s),
             "line 27: t = 0.24 s does not increase (the line before has t = 0.24 s)"
+        );
+        // Both times as written, not as parsed and printed back.
+        let mut s = csv(25);
+        s.push_str(
+            "2.50e-1,1,2
+0.2_5,1,2
+",
+        );
+        assert_eq!(err(&s), "line 28: t = `0.2_5` is not a finite number");
+        let mut s = csv(25);
+        s.push_str(
+            "2.50e-1,1,2
++0.25,1,2
+",
+        );
+        assert_eq!(
+            err(&s),
+            "line 28: t = +0.25 s does not increase (the line before has t = 2.50e-1 s)"
         );
         assert_eq!(
             err("t,x,y\n0,abc,1\n"),

@@ -34,11 +34,7 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         Format::Mjcf(a) => {
             let q0 = a.start.value(model)?;
             let xml = linkage_sim::mjcf::export(model, q0).map_err(|e| {
-                CliError::Failed(format!(
-                    "{} at q0 = {q0} {}: {e}",
-                    model.name(),
-                    model.input().unit()
-                ))
+                CliError::Failed(format!("{} at {}: {e}", model.name(), a.start.as_typed()))
             })?;
             super::write_output(a.out.as_deref(), xml.as_bytes(), out)
         }

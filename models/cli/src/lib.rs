@@ -4,6 +4,9 @@
 //! Each subcommand lives in its own module with an `Args` struct (clap derive) and a
 //! `run(model, &args, out)` function that writes to `out`; [`Command`] lists them. To add a
 //! subcommand (e.g. `study`), add a module, a variant to [`Command`] and an arm to [`run`].
+//!
+//! Every error names the argument and shows its value as typed (numbers are parsed into
+//! [`Written`] values, which keep the text), never a parsed number printed back.
 
 pub mod export;
 pub mod ik;
@@ -17,6 +20,7 @@ pub mod table;
 
 use clap::{Parser, Subcommand};
 use linkage_sim::Model;
+pub use linkage_study::written::Written;
 pub use registry::{all, by_name, cli_name};
 use std::io::{self, Write};
 use std::path::Path;
@@ -121,17 +125,20 @@ pub fn parse_model_name(name: &str) -> Result<String, String> {
     }
 }
 
-/// clap value parser for a finite `f64` (rejects NaN and infinities).
-pub fn parse_finite(s: &str) -> Result<f64, String> {
-    let v: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a number"))?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(format!("`{s}` is not a finite number"))
-    }
+/// clap value parser for a finite `f64` (rejects NaN and infinities), kept as typed so that a
+/// later error can show it so ([`Written`]).
+pub fn parse_finite(s: &str) -> Result<Written<f64>, String> {
+    Written::parse(s, |s| {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{s}` is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("`{s}` is not a finite number"))
+        }
+    })
 }
 
 /// Runs the parsed command line, writing the result to `out`.
@@ -146,13 +153,13 @@ pub fn run(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
     let model: &dyn Model = model.as_ref();
     match &cli.command {
         Command::Table(args) => table::run(model, args, out),
-        Command::Ik(args) => ik::run(model, args, out),
+        Command::Ik(args) => ik::run(model, &cli.model, args, out),
         Command::Models => list::run(out),
         Command::Source => source::run(model, out),
         Command::Study(args) => study::run(model, args, out),
         Command::Simulate(args) => simulate::run(model, args, out),
         Command::Export(args) => export::run(model, args, out),
-        Command::Synthesize(args) => synthesize::run(model, args, out),
+        Command::Synthesize(args) => synthesize::run(model, &cli.model, args, out),
     }
 }
 

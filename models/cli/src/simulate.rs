@@ -1,7 +1,7 @@
 //! `linkage simulate`: a free swing (or a constant input torque) from a given state, integrated
 //! with the study's simulator, as CSV `t,q,qd`.
 
-use super::{parse_finite, CliError};
+use super::{parse_finite, CliError, Written};
 use linkage_sim::{simulate, Constant, ConstantTorque, Input, Model, NoForce, SimConfig};
 use std::io::Write;
 use std::path::PathBuf;
@@ -22,36 +22,36 @@ pub struct Args {
     #[command(flatten)]
     pub start: StartAngle,
     /// Initial input rate, rad/s (m/s for a linear input).
-    #[arg(long, default_value_t = 0.0, value_name = "RAD_PER_S", allow_negative_numbers = true,
+    #[arg(long, default_value = "0", value_name = "RAD_PER_S", allow_hyphen_values = true,
           value_parser = parse_finite)]
-    pub qd0: f64,
+    pub qd0: Written<f64>,
     /// Simulated time, s (>= 0).
-    #[arg(long, default_value_t = 1.0, value_name = "S", allow_negative_numbers = true,
+    #[arg(long, default_value = "1", value_name = "S", allow_hyphen_values = true,
           value_parser = parse_non_negative)]
-    pub duration: f64,
+    pub duration: Written<f64>,
     /// Constant input torque, N m (a force in N for a linear input; 0: a free swing).
-    #[arg(long, default_value_t = 0.0, value_name = "NM", allow_negative_numbers = true,
+    #[arg(long, default_value = "0", value_name = "NM", allow_hyphen_values = true,
           value_parser = parse_finite)]
-    pub torque: f64,
+    pub torque: Written<f64>,
     /// Output rate, Hz (> 0).
-    #[arg(long, default_value_t = 1000.0, value_name = "HZ", allow_negative_numbers = true,
+    #[arg(long, default_value = "1000", value_name = "HZ", allow_hyphen_values = true,
           value_parser = parse_positive)]
-    pub rate: f64,
+    pub rate: Written<f64>,
     /// Write the CSV to this file (atomically) instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
 
 /// The starting input, `--q0-deg D` or `--q0 Q` (default 0).
-#[derive(Debug, Clone, Copy, clap::Args)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct StartAngle {
     /// Initial crank angle, degrees (not for a linear input).
-    #[arg(long = "q0-deg", value_name = "DEG", allow_negative_numbers = true,
+    #[arg(long = "q0-deg", value_name = "DEG", allow_hyphen_values = true,
           value_parser = parse_finite, conflicts_with = "q0")]
-    pub q0_deg: Option<f64>,
+    pub q0_deg: Option<Written<f64>>,
     /// Initial input: crank angle in radians, or a linear input's position in metres.
-    #[arg(long, value_name = "Q", allow_negative_numbers = true, value_parser = parse_finite)]
-    pub q0: Option<f64>,
+    #[arg(long, value_name = "Q", allow_hyphen_values = true, value_parser = parse_finite)]
+    pub q0: Option<Written<f64>>,
 }
 
 impl StartAngle {
@@ -60,32 +60,41 @@ impl StartAngle {
     /// # Errors
     /// A usage error for `--q0-deg` on a model driven by a linear input.
     pub fn value(&self, model: &dyn Model) -> Result<f64, CliError> {
-        match (self.q0, self.q0_deg, model.input()) {
-            (Some(q), _, _) => Ok(q),
+        match (&self.q0, &self.q0_deg, model.input()) {
+            (Some(q), _, _) => Ok(q.get()),
             (None, Some(d), Input::Prismatic) => Err(CliError::Usage(format!(
                 "--q0-deg {d}: {} is driven by a linear input, whose position is not an angle; give it in metres with --q0",
                 model.name()
             ))),
-            (None, Some(d), Input::Revolute) => Ok(d.to_radians()),
+            (None, Some(d), Input::Revolute) => Ok(d.get().to_radians()),
             (None, None, _) => Ok(0.0),
+        }
+    }
+
+    /// The starting input as given: `--q0-deg D` or `--q0 Q` as typed, or the default.
+    pub fn as_typed(&self) -> String {
+        match (&self.q0, &self.q0_deg) {
+            (Some(q), _) => format!("--q0 {q}"),
+            (None, Some(d)) => format!("--q0-deg {d}"),
+            (None, None) => "q0 = 0 (default)".to_string(),
         }
     }
 }
 
-/// clap value parser: a finite number >= 0.
-pub fn parse_non_negative(s: &str) -> Result<f64, String> {
+/// clap value parser: a finite number >= 0, as typed.
+pub fn parse_non_negative(s: &str) -> Result<Written<f64>, String> {
     let v = parse_finite(s)?;
-    if v >= 0.0 {
+    if v.get() >= 0.0 {
         Ok(v)
     } else {
         Err(format!("`{s}` is negative"))
     }
 }
 
-/// clap value parser: a finite number > 0.
-pub fn parse_positive(s: &str) -> Result<f64, String> {
+/// clap value parser: a finite number > 0, as typed.
+pub fn parse_positive(s: &str) -> Result<Written<f64>, String> {
     let v = parse_finite(s)?;
-    if v > 0.0 {
+    if v.get() > 0.0 {
         Ok(v)
     } else {
         Err(format!("`{s}` is not positive"))
@@ -94,7 +103,8 @@ pub fn parse_positive(s: &str) -> Result<f64, String> {
 
 /// Runs the simulation and writes `t,q,qd` rows (s, rad, rad/s; s, m, m/s for a linear input).
 pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let rows = args.duration * args.rate;
+    let (duration, rate) = (args.duration.get(), args.rate.get());
+    let rows = duration * rate;
     if rows > MAX_ROWS {
         return Err(CliError::Usage(format!(
             "--duration {} s at --rate {} Hz is {rows} rows, more than {MAX_ROWS}",
@@ -102,21 +112,20 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         )));
     }
     let q0 = args.start.value(model)?;
-    let period = 1.0 / args.rate;
+    let period = 1.0 / rate;
     let substeps = ((period / MAX_STEP) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
     let config = SimConfig {
-        control_rate: args.rate,
+        control_rate: rate,
         substeps,
-        duration: Some(args.duration),
-        initial: Some((q0, args.qd0)),
+        duration: Some(duration),
+        initial: Some((q0, args.qd0.get())),
         ..SimConfig::default()
     };
     // The reference is never used by a constant torque; it only has to last the run.
-    let hold =
-        Constant::new(q0, args.duration + 1.0).map_err(|e| CliError::Failed(e.to_string()))?;
+    let hold = Constant::new(q0, duration + 1.0).map_err(|e| CliError::Failed(e.to_string()))?;
     let log = simulate(
         model,
-        &mut ConstantTorque(args.torque),
+        &mut ConstantTorque(args.torque.get()),
         &hold,
         &NoForce,
         &config,

@@ -17,7 +17,7 @@
 mod report;
 pub mod settings;
 
-use super::CliError;
+use super::{CliError, Written};
 use linkage_sim::{Input, Model};
 use linkage_synth::gait::{GaitRecord, Stride, HEEL_STRIKE_N};
 use linkage_synth::{read_target, SynthError, Target};
@@ -32,19 +32,19 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub target: Option<PathBuf>,
     /// Scale the target about its centroid (> 0; e.g. 0.7 for a shorter step).
-    #[arg(long, value_name = "S", default_value_t = 1.0, allow_negative_numbers = true,
+    #[arg(long, value_name = "S", default_value = "1", allow_hyphen_values = true,
           value_parser = super::simulate::parse_positive)]
-    pub scale: f64,
+    pub scale: Written<f64>,
     /// Output directory (created if needed; files are replaced atomically).
     #[arg(long, value_name = "DIR", default_value = "out/synthesis")]
     pub out: PathBuf,
     /// Seed of the search: the same seed gives the same design (default 1; overrides the
     /// configuration's `seed`).
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_seed)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Objective evaluations the search may spend, at least 1000 (default 200000; overrides
     /// the configuration's `budget`).
-    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = parse_budget)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_budget)]
     pub budget: Option<usize>,
     /// TOML file overriding any default setting (see --print-config for every key).
     #[arg(long, value_name = "FILE")]
@@ -163,8 +163,8 @@ impl Problem {
                 (path.display().to_string(), target, load, stance)
             }
         };
-        if args.scale != 1.0 {
-            target.points = scale_about_centroid(&target.points, args.scale);
+        if args.scale.get() != 1.0 {
+            target.points = scale_about_centroid(&target.points, args.scale.get());
         }
         let (load, stance) = match settings.load {
             LoadSource::Stride => (load, Some(stance)),
@@ -180,8 +180,14 @@ impl Problem {
     }
 }
 
-/// Reads the settings, searches, writes every file under `--out` and prints the summary.
-pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+/// Reads the settings, searches, writes every file under `--out` and prints the summary;
+/// `model_name` is the `--model` argument as typed.
+pub fn run(
+    model: &dyn Model,
+    model_name: &str,
+    args: &Args,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     let mut settings = match &args.config {
         Some(path) => Settings::from_file(path).map_err(CliError::Usage)?,
         None => Settings::default(),
@@ -198,8 +204,7 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
     }
     if model.input() == Input::Prismatic {
         return Err(CliError::Usage(format!(
-            "--model {}: the baseline turns a crank at constant speed; {} is driven by a linear input",
-            super::cli_name(model),
+            "--model {model_name}: the baseline turns a crank at constant speed; {} is driven by a linear input",
             model.name()
         )));
     }
@@ -225,7 +230,7 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
     })?;
     let baseline = report::Baseline::measure(model, &problem)
         .map_err(|e| CliError::Failed(format!("{} on the target: {e}", model.name())))?;
-    let files = report::files(&problem, &settings, &result, &baseline, args.scale)
+    let files = report::files(&problem, &settings, &result, &baseline, args.scale.get())
         .map_err(|e| CliError::Failed(e.to_string()))?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::Failed(format!("cannot create --out {}: {e}", args.out.display()))

@@ -1,7 +1,7 @@
 //! `linkage table`: one CSV row per crank angle with the pose, the DH angles and the dynamics
 //! terms.
 
-use super::{parse_finite, CliError};
+use super::{parse_finite, CliError, Written};
 use linkage_sim::{DhOffsets, FourBar, Model};
 use std::io::Write;
 
@@ -15,41 +15,46 @@ pub const MAX_ROWS: u64 = 10_000_000;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// First crank angle, degrees.
-    #[arg(long, default_value_t = -180.0, value_name = "DEG", allow_negative_numbers = true,
+    #[arg(long, default_value = "-180", value_name = "DEG", allow_hyphen_values = true,
           value_parser = parse_finite)]
-    pub from: f64,
+    pub from: Written<f64>,
     /// Last crank angle, degrees (included when it falls on the grid `from + i * step`).
-    #[arg(long, default_value_t = 180.0, value_name = "DEG", allow_negative_numbers = true,
+    #[arg(long, default_value = "180", value_name = "DEG", allow_hyphen_values = true,
           value_parser = parse_finite)]
-    pub to: f64,
+    pub to: Written<f64>,
     /// Crank angle increment, degrees (> 0).
-    #[arg(long, default_value_t = 5.0, value_name = "DEG", allow_negative_numbers = true,
+    #[arg(long, default_value = "5", value_name = "DEG", allow_hyphen_values = true,
           value_parser = parse_finite)]
-    pub step: f64,
+    pub step: Written<f64>,
 }
 
 /// The crank angles `from + i * step` (degrees) up to and including `to` when it is on the grid
-/// (to a relative tolerance of 1e-9 of a step).
-pub fn grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, CliError> {
+/// (to a relative tolerance of 1e-9 of a step). The errors show the arguments as typed.
+pub fn grid(
+    from_arg: &Written<f64>,
+    to_arg: &Written<f64>,
+    step_arg: &Written<f64>,
+) -> Result<Vec<f64>, CliError> {
+    let (from, to, step) = (from_arg.get(), to_arg.get(), step_arg.get());
     if !(from.is_finite() && to.is_finite() && step.is_finite()) {
-        return Err(CliError::Usage(
-            "--from, --to and --step must be finite".into(),
-        ));
+        return Err(CliError::Usage(format!(
+            "--from {from_arg}, --to {to_arg}, --step {step_arg}: all must be finite"
+        )));
     }
     if step <= 0.0 {
         return Err(CliError::Usage(format!(
-            "--step must be positive, got {step}"
+            "--step {step_arg}: must be positive"
         )));
     }
     if from > to {
         return Err(CliError::Usage(format!(
-            "--from ({from}) must not be greater than --to ({to})"
+            "--from {from_arg} must not be greater than --to {to_arg}"
         )));
     }
     let intervals = ((to - from) / step + 1e-9).floor();
     if intervals + 1.0 > MAX_ROWS as f64 {
         return Err(CliError::Usage(format!(
-            "{} rows from {from} to {to} in steps of {step} is more than {MAX_ROWS}; use a larger --step",
+            "--from {from_arg} --to {to_arg} --step {step_arg} gives {} rows, more than {MAX_ROWS}; use a larger --step",
             intervals + 1.0
         )));
     }
@@ -88,7 +93,7 @@ fn no_closure(q_deg: f64, e: linkage_sim::LinkageError) -> CliError {
 /// Every angle is checked first, so a crank angle at which the loop cannot close fails the
 /// command (naming that angle) before any row is written.
 pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
-    let qs = grid(args.from, args.to, args.step)?;
+    let qs = grid(&args.from, &args.to, &args.step)?;
     let (four_bar, offsets) = geometry(model)?;
     for &q_deg in &qs {
         model
@@ -141,19 +146,44 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
 mod tests {
     use super::*;
 
+    /// The grid of three arguments as typed.
+    fn grid_of(from: &str, to: &str, step: &str) -> Result<Vec<f64>, String> {
+        let w = |s: &str| Written::new(s.parse::<f64>().unwrap(), s);
+        grid(&w(from), &w(to), &w(step)).map_err(|e| e.to_string())
+    }
+
     #[test]
     fn grid_is_inclusive_and_exact() {
-        let g = grid(-180.0, 180.0, 5.0).unwrap();
+        let g = grid_of("-180", "180", "5").unwrap();
         assert_eq!(g.len(), 73);
         assert_eq!(g[36], 0.0);
         assert_eq!(*g.last().unwrap(), 180.0);
-        assert_eq!(grid(0.0, 1.0, 0.1).unwrap().len(), 11);
-        assert_eq!(grid(0.0, 1.05, 0.1).unwrap().len(), 11);
-        assert_eq!(grid(3.0, 3.0, 1.0).unwrap(), vec![3.0]);
-        assert!(grid(0.0, 1.0, 0.0).is_err());
-        assert!(grid(0.0, 1.0, -1.0).is_err());
-        assert!(grid(1.0, 0.0, 1.0).is_err());
-        assert!(grid(0.0, 360.0, 1e-9).is_err());
+        assert_eq!(grid_of("0", "1", "0.1").unwrap().len(), 11);
+        assert_eq!(grid_of("0", "1.05", "0.1").unwrap().len(), 11);
+        assert_eq!(grid_of("3", "3", "1").unwrap(), vec![3.0]);
+    }
+
+    /// Every error path of [`grid`], with the arguments as typed.
+    #[test]
+    fn grid_errors_show_the_arguments_as_typed() {
+        for ((from, to, step), want) in [
+            (("0", "1", "-0.0"), "--step -0.0: must be positive"),
+            (("0", "1", "-1e0"), "--step -1e0: must be positive"),
+            (
+                ("1e1", "0", "1"),
+                "--from 1e1 must not be greater than --to 0",
+            ),
+            (
+                ("0", "3.6e2", "1e-9"),
+                "--from 0 --to 3.6e2 --step 1e-9 gives 360000000001 rows, more than 10000000; use a larger --step",
+            ),
+            (
+                ("NaN", "1", "1"),
+                "--from NaN, --to 1, --step 1: all must be finite",
+            ),
+        ] {
+            assert_eq!(grid_of(from, to, step).unwrap_err(), want);
+        }
     }
 
     #[test]

@@ -418,11 +418,37 @@ fn simulate_rejects_a_non_finite_start_angle() {
             "{flag} {value}: {err}"
         );
     }
-    // (`-inf` after a space reads as a flag to clap, which says so; with `=` it is a value.)
-    let err = fails(&["simulate", "--q0-deg=-inf"]);
-    assert!(
-        err.contains("--q0-deg") && err.contains("-inf") && err.contains("not a finite"),
-        "{err}"
+    // A value that starts with `-` is the flag's value, after a space or after `=`.
+    for args in [
+        &["simulate", "--q0-deg=-inf"][..],
+        &["simulate", "--q0-deg", "-inf"],
+    ] {
+        let err = fails(args);
+        assert!(
+            err.contains("'--q0-deg <DEG>'") && err.contains("`-inf` is not a finite"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_negative_exponent_is_a_value_not_a_flag() {
+    // clap's own negative-number test takes `-1e-3` for the flags `-1`, `-e`...: every number
+    // argument takes values that start with `-`.
+    let rows = swing(&[
+        "simulate",
+        "--q0",
+        "-1e-3",
+        "--duration",
+        "0.001",
+        "--torque",
+        "-2.5e-1",
+    ]);
+    assert_eq!(rows[0], [0.0, -1e-3, 0.0]);
+    let rows = table(&["table", "--from", "-1e-1", "--to", "1e-1", "--step", "1e-1"]);
+    assert_eq!(
+        rows.iter().map(|r| r[0]).collect::<Vec<_>>(),
+        [-0.1, 0.0, 0.1]
     );
 }
 
@@ -474,6 +500,121 @@ fn simulate_rejects_too_many_rows() {
         err.contains("--duration") && err.contains("--rate"),
         "{err}"
     );
+}
+
+/// Every argument error of `table`, `ik`, `simulate`, `export mjcf` and `--model`, one row
+/// each: the arguments, and what the message must contain (the argument and its value exactly as
+/// typed: `1e1` is not `10`, `-0.0` is not `-0`).
+#[test]
+fn argument_errors_show_the_value_as_typed() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["table", "--from", "1_0"],
+            &["'--from <DEG>'", "`1_0` is not a number"],
+        ),
+        (
+            &["table", "--to=-inf"],
+            &["'--to <DEG>'", "`-inf` is not a finite number"],
+        ),
+        (
+            &["table", "--step", "NaN"],
+            &["'--step <DEG>'", "`NaN` is not a finite number"],
+        ),
+        (
+            &["table", "--step", "-0.0"],
+            &["--step -0.0: must be positive"],
+        ),
+        (
+            &["table", "--from", "1e1", "--to", "0"],
+            &["--from 1e1 must not be greater than --to 0"],
+        ),
+        (
+            &["table", "--step", "1e-7"],
+            &["--from -180 --to 180 --step 1e-7 gives 3600000001 rows, more than 10000000"],
+        ),
+        (&["ik", "--x", "2e0", "--y", "0.0"], &["at (2e0, 0.0) m: "]),
+        (
+            &["ik", "--x", "1_0", "--y", "0"],
+            &["'--x <X>'", "`1_0` is not a number"],
+        ),
+        (
+            &["ik", "--x", "0", "--y", "+inf"],
+            &["'--y <Y>'", "`+inf` is not a finite number"],
+        ),
+        (
+            &["--model", "CrankDisc", "ik", "--x", "0", "--y", "0"],
+            &["--model CrankDisc: CrankDisc has no wrist inverse kinematics"],
+        ),
+        (
+            &["--model", "Gait-Trainer", "models"],
+            &["'--model <NAME>'", "unknown model `Gait-Trainer`"],
+        ),
+        (
+            &["simulate", "--q0", "1e3x"],
+            &["'--q0 <Q>'", "`1e3x` is not a number"],
+        ),
+        (
+            &["simulate", "--q0-deg", "0x10"],
+            &["'--q0-deg <DEG>'", "`0x10` is not a number"],
+        ),
+        (
+            &["--model", "LinearRocker", "simulate", "--q0-deg", "1e1"],
+            &["--q0-deg 1e1: LinearRocker is driven by a linear input"],
+        ),
+        (
+            &["simulate", "--qd0", "1_0"],
+            &["'--qd0 <RAD_PER_S>'", "`1_0` is not a number"],
+        ),
+        (
+            &["simulate", "--torque=-inf"],
+            &["'--torque <NM>'", "`-inf` is not a finite number"],
+        ),
+        (
+            &["simulate", "--duration", "-1e-3"],
+            &["'--duration <S>'", "`-1e-3` is negative"],
+        ),
+        (
+            &["simulate", "--q0", "--rate"],
+            &["'--q0 <Q>'", "`--rate` is not a number"],
+        ),
+        (
+            &["simulate", "--rate", "-0.0"],
+            &["'--rate <HZ>'", "`-0.0` is not positive"],
+        ),
+        (
+            &["simulate", "--duration", "3.6e3", "--rate", "1e6"],
+            &["--duration 3.6e3 s at --rate 1e6 Hz is 3600000000 rows, more than 2000000"],
+        ),
+        (
+            &["--model", "linear-rocker", "export", "mjcf", "--q0", "5e0"],
+            &["LinearRocker at --q0 5e0: "],
+        ),
+        (
+            &[
+                "--model",
+                "linear-rocker",
+                "export",
+                "mjcf",
+                "--q0-deg",
+                "3e1",
+            ],
+            &["--q0-deg 3e1: LinearRocker is driven by a linear input"],
+        ),
+        (
+            &["export", "mjcf", "--q0-deg", "1e999"],
+            &["'--q0-deg <DEG>'", "`1e999` is not a finite"],
+        ),
+        (
+            &["export", "mjcf", "--q0", "-"],
+            &["'--q0 <Q>'", "`-` is not a number"],
+        ),
+    ];
+    for (args, want) in cases {
+        let err = fails(args);
+        for w in *want {
+            assert!(err.contains(w), "{args:?}: `{w}` not in {err}");
+        }
+    }
 }
 
 #[test]

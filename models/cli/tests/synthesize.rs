@@ -413,6 +413,25 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
             &["--budget", "-5"],
             ["--budget", "`-5` is not a whole number"],
         ),
+        (
+            &["--scale", "-0.0"],
+            ["'--scale <S>'", "`-0.0` is not positive"],
+        ),
+        (
+            &["--budget", "1_000"],
+            ["'--budget <N>'", "`1_000` is not a whole number"],
+        ),
+        (
+            &["--budget", "100000001"],
+            [
+                "'--budget <N>'",
+                "`100000001` must be at most 100000000 evaluations",
+            ],
+        ),
+        (
+            &["--seed", "0x1"],
+            ["'--seed <N>'", "`0x1` is not a whole number"],
+        ),
     ] {
         let err = run(args);
         for w in want {
@@ -428,6 +447,12 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
     ]);
     assert!(
         err.contains("--model linear-rocker") && err.contains("linear input"),
+        "{err}"
+    );
+    // The model as typed, not as the registry spells it.
+    let err = usage_error(&["--model", "LinearRocker", "synthesize", "--out", o.as_str()]);
+    assert!(
+        err.contains("--model LinearRocker: the baseline turns a crank"),
         "{err}"
     );
     assert!(!dir.0.exists());
@@ -470,6 +495,11 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
             "line 32: t = 0.5 s does not increase",
         ),
         (
+            "order-as-written.csv",
+            with_line(30, 4, "1E3,0.1,0.1"),
+            "line 7: t = 0.16666666666666666 s does not increase (the line before has t = 1E3 s)",
+        ),
+        (
             "nan.csv",
             with_line(25, 1, "0.04,NaN,-0.6"),
             "line 3: x = `NaN` is not a finite number",
@@ -501,11 +531,19 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
         ),
         (
             "min_link_m = 0.5\nmax_link_m = 0.40\n",
-            "max_link_m = 0.40: max_link_m must exceed min_link_m by at least 1 mm",
+            "max_link_m = 0.40: max_link_m must exceed min_link_m by at least 1 mm (with min_link_m = 0.5)",
+        ),
+        (
+            "max_link_m = 5e-2\n",
+            "max_link_m = 5e-2: max_link_m must exceed min_link_m by at least 1 mm (with min_link_m = 0.05 (default))",
+        ),
+        (
+            "budget = 1_000_000_000\n",
+            "budget = 1_000_000_000: must be at most 100000000 evaluations",
         ),
         (
             "footprint_min_m = [0.5, 0.0]\nfootprint_max_m = [0.2, 1.0]\n",
-            "footprint_max_m = [0.2, 1.0]: ",
+            "footprint_max_m = [0.2, 1.0]: the footprint's max corner must be above and right of its min corner (with footprint_min_m = [0.5, 0.0])",
         ),
         ("colour = \"red\"\n", "unknown field `colour`"),
         ("load = \"heavy\"\n", "heavy"),

@@ -646,7 +646,7 @@ mod tests {
     fn stride_problem() -> Problem {
         let args = Args {
             target: None,
-            scale: 1.0,
+            scale: crate::Written::new(1.0, "1"),
             out: "unused".into(),
             seed: None,
             budget: None,

@@ -7,12 +7,12 @@
 //! `--print-config` prints the effective settings in this format (comments included), so that
 //! its output read back gives the same settings.
 
+use linkage_study::written::{shown, Written};
 use linkage_synth::effort::MassModel;
 use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
 use linkage_synth::search::{SearchConfig, MIN_BUDGET, MIN_LINK_SPAN};
 use serde::Deserialize;
 use std::path::Path;
-use linkage_study::written::{shown, Written};
 use toml::Spanned;
 
 /// Where the footplate load of the motor-effort objective comes from.
@@ -113,7 +113,8 @@ impl Settings {
         fn w<T>(text: &str, v: Option<Spanned<T>>) -> Option<Written<T>> {
             v.map(|v| Written::in_toml(text, v))
         }
-        let bad = |key: &str, v: &dyn std::fmt::Display, reason: &str| format!("{key} = {v}: {reason}");
+        let bad =
+            |key: &str, v: &dyn std::fmt::Display, reason: &str| format!("{key} = {v}: {reason}");
         if let Some(v) = w(text, file.seed) {
             s.search.seed = v.get();
         }
@@ -164,7 +165,9 @@ impl Settings {
             return Err(bad(
                 key,
                 v,
-                &format!("max_link_m must exceed min_link_m by at least 1 mm (with {other} = {other_v})"),
+                &format!(
+                    "max_link_m must exceed min_link_m by at least 1 mm (with {other} = {other_v})"
+                ),
             ));
         }
         let footprint = [w(text, file.footprint_min_m), w(text, file.footprint_max_m)];
@@ -187,7 +190,10 @@ impl Settings {
                     "footprint_max_m",
                     v,
                     "footprint_min_m",
-                    shown(min.as_ref().map(Written::text), &defaults.search.footprint[0]),
+                    shown(
+                        min.as_ref().map(Written::text),
+                        &defaults.search.footprint[0],
+                    ),
                 ),
                 [Some(v), None] => (
                     "footprint_min_m",
