@@ -124,10 +124,7 @@ impl<'d> TomlSource<'d> {
     /// The text of element `index` of the array at `path`, if the document sets it.
     pub fn written_element(&self, path: &str, index: usize) -> Option<&'d str> {
         match self.find(path)?.get_ref() {
-            DeValue::Array(a) => a
-                .iter()
-                .nth(index)
-                .map(|v| toml_text(self.document, v.span())),
+            DeValue::Array(a) => a.get(index).map(|v| toml_text(self.document, v.span())),
             _ => None,
         }
     }
