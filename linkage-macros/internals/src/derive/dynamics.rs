@@ -87,10 +87,10 @@ fn seed_dyad(g: &mut Graph, dq: &mut Differentiator, dyad: &DyadLoop) {
     };
     let ap = solve(g, s1, s2);
     for axis in 0..2 {
-        dq.seed(dyad.point[axis], vp[axis]);
-        dq.seed(e[axis], we[axis]);
-        dq.seed(f[axis], wf[axis]);
-        dq.seed(vp[axis], ap[axis]);
+        dq.seed(g, dyad.point[axis], vp[axis]);
+        dq.seed(g, e[axis], we[axis]);
+        dq.seed(g, f[axis], wf[axis]);
+        dq.seed(g, vp[axis], ap[axis]);
     }
 }
 

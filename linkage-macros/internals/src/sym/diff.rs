@@ -22,9 +22,18 @@ impl Differentiator {
     /// Declares `d` to be d `id` / d var: a derivative known in a cheaper form than the one
     /// differentiating `id`'s expression would give (it takes effect for everything
     /// differentiated after it). A node already known keeps its derivative: both are exact
-    /// (a dyad about the origin, say, is its own offset from its centre, seeded twice).
-    pub fn seed(&mut self, id: Id, d: Id) {
+    /// (a dyad about the origin, say, is its own offset from its centre, seeded twice). For
+    /// `id = c x` with a constant `c` (a negation), `x` is seeded with `d / c` too: the graph may
+    /// read `x` where `id` was meant (it simplifies `(-x)^2` to `x^2`).
+    pub fn seed(&mut self, g: &mut Graph, id: Id, d: Id) {
         self.memo.entry(id).or_insert(d);
+        if let Node::Mul(c, x) = g.node(id) {
+            if let Some(c) = g.as_const(c) {
+                let k = g.constant(1.0 / c);
+                let dx = g.mul(k, d);
+                self.memo.entry(x).or_insert(dx);
+            }
+        }
     }
 
     /// d `id` / d var.
