@@ -1,1 +1,58 @@
-//! Cross-crate tests live in `tests/`.
+//! Cross-crate tests live in `tests/`; this library holds what the tests and the benches share:
+//! the CasADi peer of the GaitTrainer's generated terms.
+
+/// CasADi's generated C for every dynamics term of the `GaitTrainer`
+/// (`benches/casadi/gait_trainer_terms.c`, written by `benches/casadi/generate.py` from the
+/// geometry of SPEC section 2, compiled by `build.rs` with `-O3 -march=native`).
+pub mod casadi {
+    use core::ffi::c_int;
+    use linkage_runtime::Terms;
+
+    extern "C" {
+        /// CasADi's calling convention: `arg` points at the inputs (q, qd), `res` at the one
+        /// 12-vector output; the function needs no integer or real work space (its header's
+        /// `SZ_IW` and `SZ_W` are 0) and no memory slot.
+        #[link_name = "gait_trainer_terms"]
+        fn casadi_gait_trainer_terms(
+            arg: *const *const f64,
+            res: *const *mut f64,
+            iw: *mut i64,
+            w: *mut f64,
+            mem: c_int,
+        ) -> c_int;
+    }
+
+    /// The `GaitTrainer`'s terms at crank angle `q` (rad) and rate `qd` (rad/s), evaluated by
+    /// CasADi's generated C; the fields as in our generated `terms`.
+    #[inline]
+    pub fn gait_trainer_terms(q: f64, qd: f64) -> Terms<f64> {
+        let mut out = [0.0; 12];
+        let arg = [&q as *const f64, &qd as *const f64];
+        let res = [out.as_mut_ptr()];
+        // SAFETY: `arg` holds two valid pointers to one f64 each and `res` one to 12 writable
+        // f64, the shapes the generated function reads and writes (its sparsity patterns are
+        // dense 1x1, 1x1 and 12x1); it uses no work space, so null `iw` and `w` are never read.
+        let status = unsafe {
+            casadi_gait_trainer_terms(
+                arg.as_ptr(),
+                res.as_ptr(),
+                core::ptr::null_mut(),
+                core::ptr::null_mut(),
+                0,
+            )
+        };
+        assert_eq!(status, 0, "CasADi's gait_trainer_terms returned {status}");
+        let [d11, dd11, c11, g, potential, kinetic, x, y, jx, jy, djx, djy] = out;
+        Terms {
+            d11,
+            dd11,
+            c11,
+            g,
+            potential,
+            kinetic,
+            footplate: [x, y],
+            jacobian: [jx, jy],
+            jacobian_dq: [djx, djy],
+        }
+    }
+}
