@@ -1,14 +1,33 @@
 //! The generated single-pass dynamics against the two alternatives a user would otherwise
 //! have: the Newton-Euler formulation on the run-time mechanism, and finite differences of the
-//! generated kinematics.
+//! generated kinematics; and every term over a sweep of states against CasADi's generated C
+//! for the same function (`casadi/generate.py`, CasADi 3.8.2 SX, built by `build.rs` with gcc
+//! `-O3 -march=native`; the test `tests/casadi.rs` checks that both give the same terms).
 //!
 //! `cargo bench -p linkage-tests --bench dynamics`
+//!
+//! The sweep group reports the time of [`SWEEP`] calls; one call is that over [`SWEEP`].
+//! Instruction counts of 1e6 calls over the same states (callgrind; valgrind cannot run the
+//! AVX-512 code of `-march=native` here, so the C is built for AVX2 + FMA for this):
+//!
+//! ```sh
+//! CASADI_MARCH=x86-64-v3 cargo build --release -p linkage-tests --example terms_calls
+//! for impl in casadi f64 f32; do
+//!     valgrind --tool=callgrind --callgrind-out-file=/dev/null \
+//!         target/release/examples/terms_calls $impl 1000000
+//! done
+//! ```
 
-use criterion::{criterion_group, criterion_main, Criterion};
-use linkage_runtime::{Linkage, Mechanism};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
+use linkage_runtime::{Linkage, Mechanism, Terms};
 use linkage_sim::inverse_dynamics;
+use linkage_tests::{casadi, state_sweep};
 use models::GaitTrainer;
 use std::hint::black_box;
+
+/// States of the sweep that times CasADi's terms against ours.
+const SWEEP: usize = 10_000;
 
 /// The generated pose of the gait trainer (fixed-size storage).
 type GaitPose = <GaitTrainer as Linkage>::Pose<f64>;
@@ -89,5 +108,47 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Times `terms` at every state of `states`, one call each.
+fn bench_sweep<S: Copy>(
+    group: &mut BenchmarkGroup<WallTime>,
+    name: &str,
+    states: &[(S, S)],
+    terms: impl Fn(S, S) -> Terms<S>,
+) {
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            for &(q, qd) in states {
+                black_box(terms(black_box(q), black_box(qd)));
+            }
+        })
+    });
+}
+
+/// Every term of the GaitTrainer at the [`SWEEP`] states of [`state_sweep`]: CasADi's C and
+/// our generated `terms` in f64 and f32, in one run.
+fn bench_casadi(c: &mut Criterion) {
+    let m = GaitTrainer;
+    let states = state_sweep(SWEEP);
+    let states32: Vec<(f32, f32)> = states
+        .iter()
+        .map(|&(q, qd)| (q as f32, qd as f32))
+        .collect();
+    let mut group = c.benchmark_group("gait_trainer_sweep");
+    group.throughput(Throughput::Elements(SWEEP as u64));
+    bench_sweep(
+        &mut group,
+        "casadi C (gcc -O3 -march=native)",
+        &states,
+        casadi::gait_trainer_terms,
+    );
+    bench_sweep(&mut group, "generated terms (f64)", &states, |q, qd| {
+        m.terms(q, qd).unwrap()
+    });
+    bench_sweep(&mut group, "generated terms (f32)", &states32, |q, qd| {
+        m.terms(q, qd).unwrap()
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_casadi);
 criterion_main!(benches);

@@ -1,5 +1,18 @@
 //! Cross-crate tests live in `tests/`; this library holds what the tests and the benches share:
-//! the CasADi peer of the GaitTrainer's generated terms.
+//! the CasADi peer of the GaitTrainer's generated terms and the states it is timed at.
+
+/// `n` states `(q, qd)` (rad, rad/s) over one crank turn, as the CasADi comparison times them:
+/// `q` at `n` even steps from 0, `qd` spread over -10 to 10 rad/s (golden-ratio steps).
+pub fn state_sweep(n: usize) -> Vec<(f64, f64)> {
+    let golden = 0.5 * (5.0_f64.sqrt() - 1.0);
+    (0..n)
+        .map(|k| {
+            let q = core::f64::consts::TAU * k as f64 / n as f64;
+            let qd = 20.0 * (k as f64 * golden).fract() - 10.0;
+            (q, qd)
+        })
+        .collect()
+}
 
 /// CasADi's generated C for every dynamics term of the `GaitTrainer`
 /// (`benches/casadi/gait_trainer_terms.c`, written by `benches/casadi/generate.py` from the

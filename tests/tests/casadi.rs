@@ -29,7 +29,7 @@ fn fields(t: &Terms<f64>) -> [(&'static str, f64); 12] {
 /// either sign, every term agrees to 1e-12 of its largest magnitude over the sweep at that
 /// speed. Relative to the term itself would fail only where it crosses zero (g, J, dJ/dq, dd11
 /// and c11 do): there the value is a difference of terms of that magnitude, so its rounding
-/// is relative to the magnitude, not to the small difference. The two agree to 3.1e-15 of it.
+/// is relative to the magnitude, not to the small difference. The two agree to 4e-15 of it.
 #[test]
 fn casadi_terms_agree_with_generated_terms() {
     let n = 3600;

@@ -13,12 +13,14 @@ of our code generator: the wrist O2 is the circle-circle intersection of circle(
 circle(O4, L4) on the models file's branch (right of O1 -> O4), the footplate O3 is the
 coupler direction O1 -> O2 turned by -54 deg, 176 mm from O2, the centres of mass are the
 crank axis and the segments' midpoints, and the kinetic energy is that of the links' velocities
-(centres of mass and angular velocities, from CasADi's derivatives); d11 is SPEC section 3's
-sum of m |d com / dq|^2 + I (d angle / dq)^2, and every derivative is CasADi's. The function is
-built with CasADi's common-subexpression elimination (`cse`), as a user after speed would:
-without it the C has 425 add, 619 mul, 121 div and 18 sin + 18 cos (128, 187, 31, 1 + 1 with
-it), and d11 as the Hessian of the kinetic energy in qd has 399 add, 532 mul, 69 div even with
-`cse`.
+(centres of mass and angular velocities); d11 is SPEC section 3's sum of m |d com / dq|^2 +
+I (d angle / dq)^2, and every derivative is CasADi's (`jacobian`).
+
+Written for CasADi's speed, as a user after it would: with common-subexpression elimination
+(`cse`), the C has 120 add, 173 mul, 21 div, 1 sqrt, 1 sin and 1 cos (without `cse`: 366, 534,
+93, 1, 16 and 16); the rate of a segment's angle is cross(d, d') / L^2 of its fixed length L
+(atan2 of the segment, differentiated by CasADi, gives 31 div and costs 6 % more time); d11
+comes from the Jacobians (as the Hessian of the kinetic energy in qd: 127 add, 185 mul, 21 div).
 
 The generated C is committed; CI does not run Python. `tests/build.rs` compiles it (gcc -O3
 -march=native), the test `tests/tests/casadi.rs` checks it against our `GaitTrainer.terms`, and
@@ -75,24 +77,28 @@ def terms():
     # Footplate: rigid on the coupler, L3 from O2 along the coupler direction turned by -54 deg.
     o3 = o2 + L3 * rotate((o2 - o1) / L2, ARM_ANGLE)
 
-    coupler_angle = ca.atan2(o2[1] - o1[1], o2[0] - o1[0])
-    rocker_angle = ca.atan2(o2[1] - O4[1], o2[0] - O4[0])
-    # (mass, inertia, centre of mass, absolute angle) of each segment; the crank's centre of
-    # mass is on its axis O0.
+    def angle_rate(a, b, length):
+        """d phi / dq of the segment a -> b of fixed length: cross(b - a, d(b - a)/dq) / length^2."""
+        d = b - a
+        dd = ca.jacobian(d, q)
+        return (d[0] * dd[1] - d[1] * dd[0]) / length**2
+
+    coupler_rate = angle_rate(o1, o2, L2)
+    # (mass, inertia, centre of mass, d angle / dq) of each segment; the crank's centre of mass
+    # is on its axis O0, and its angle is q.
     segments = [
-        (*CRANK, ca.DM.zeros(2), q),
-        (*COUPLER, (o1 + o2) / 2, coupler_angle),
-        (*ARM, (o2 + o3) / 2, coupler_angle),
-        (*ROCKER, (O4 + o2) / 2, rocker_angle),
+        (*CRANK, ca.DM.zeros(2), 1.0),
+        (*COUPLER, (o1 + o2) / 2, coupler_rate),
+        (*ARM, (o2 + o3) / 2, coupler_rate),
+        (*ROCKER, (O4 + o2) / 2, angle_rate(O4, o2, L4)),
     ]
 
     kinetic = 0
     potential = 0
     d11 = 0
-    for mass, inertia, com, angle in segments:
-        # d com / dq and d angle / dq; the velocities are these times qd.
+    for mass, inertia, com, dangle in segments:
+        # The velocities are d com / dq and d angle / dq times qd.
         dcom = ca.jacobian(com, q)
-        dangle = ca.jacobian(angle, q)
         v, w = dcom * qd, dangle * qd
         kinetic += 0.5 * (mass * ca.dot(v, v) + inertia * w * w)
         d11 += mass * ca.dot(dcom, dcom) + inertia * dangle * dangle
