@@ -6,7 +6,14 @@
 //!
 //! `cargo bench -p linkage-tests --bench dynamics`
 //!
-//! The sweep group reports the time of [`SWEEP`] calls; one call is that over [`SWEEP`].
+//! The sweep group reports the time of [`Sweep::LEN`] calls (one call is that over
+//! [`Sweep::LEN`]), one implementation after the other; the README's numbers are from the same
+//! sweep timed in interleaved rounds, which a loaded machine disturbs less:
+//!
+//! ```sh
+//! cargo run --release -p linkage-tests --example terms_calls -- time 1000
+//! ```
+//!
 //! Instruction counts of 1e6 calls over the same states (callgrind; valgrind cannot run the
 //! AVX-512 code of `-march=native` here, so the C is built for AVX2 + FMA for this):
 //!
@@ -22,12 +29,9 @@ use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
 use linkage_runtime::{Linkage, Mechanism, Terms};
 use linkage_sim::inverse_dynamics;
-use linkage_tests::{casadi, state_sweep};
+use linkage_tests::{casadi, Sweep};
 use models::GaitTrainer;
 use std::hint::black_box;
-
-/// States of the sweep that times CasADi's terms against ours.
-const SWEEP: usize = 10_000;
 
 /// The generated pose of the gait trainer (fixed-size storage).
 type GaitPose = <GaitTrainer as Linkage>::Pose<f64>;
@@ -124,27 +128,23 @@ fn bench_sweep<S: Copy>(
     });
 }
 
-/// Every term of the GaitTrainer at the [`SWEEP`] states of [`state_sweep`]: CasADi's C and
-/// our generated `terms` in f64 and f32, in one run.
+/// Every term of the GaitTrainer at the states of [`Sweep`]: CasADi's C and our generated
+/// `terms` in f64 and f32, in one run.
 fn bench_casadi(c: &mut Criterion) {
     let m = GaitTrainer;
-    let states = state_sweep(SWEEP);
-    let states32: Vec<(f32, f32)> = states
-        .iter()
-        .map(|&(q, qd)| (q as f32, qd as f32))
-        .collect();
+    let sweep = Sweep::new();
     let mut group = c.benchmark_group("gait_trainer_sweep");
-    group.throughput(Throughput::Elements(SWEEP as u64));
+    group.throughput(Throughput::Elements(Sweep::LEN as u64));
     bench_sweep(
         &mut group,
         "casadi C (gcc -O3 -march=native)",
-        &states,
+        &sweep.f64,
         casadi::gait_trainer_terms,
     );
-    bench_sweep(&mut group, "generated terms (f64)", &states, |q, qd| {
+    bench_sweep(&mut group, "generated terms (f64)", &sweep.f64, |q, qd| {
         m.terms(q, qd).unwrap()
     });
-    bench_sweep(&mut group, "generated terms (f32)", &states32, |q, qd| {
+    bench_sweep(&mut group, "generated terms (f32)", &sweep.f32, |q, qd| {
         m.terms(q, qd).unwrap()
     });
     group.finish();

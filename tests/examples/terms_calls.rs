@@ -1,6 +1,6 @@
-//! The GaitTrainer's terms over the bench's state sweep ([`state_sweep`], 10 000 states,
-//! repeated), by CasADi's generated C (`casadi`) or our generated `terms` (`f64`, `f32`).
-//! Prints the sum of d11 so that no call is dropped.
+//! The GaitTrainer's terms over the bench's states ([`Sweep`], repeated), by CasADi's generated
+//! C (`casadi`) or our generated `terms` (`f64`, `f32`). Prints the sum of d11 so that no call
+//! is dropped.
 //!
 //! `terms_calls IMPL CALLS` makes `CALLS` calls of one, for instruction counts (`CALLS` 0 gives
 //! the start-up cost to subtract):
@@ -15,55 +15,41 @@
 //! the count is taken with AVX2 + FMA: see `build.rs`.)
 //!
 //! `terms_calls time ROUNDS` times the three in turn, one sweep each, `ROUNDS` times, and prints
-//! each one's best and median time per call and its ratio to ours: on a machine that other jobs
-//! share, interleaved rounds see the same load, and the best round is the least disturbed one.
+//! each one's best and median time per call and the ratio of its best to ours (f64): on a
+//! machine that other jobs share, interleaved rounds see the same load, and the best round is
+//! the least disturbed one.
 //!
 //! ```sh
 //! cargo run --release -p linkage-tests --example terms_calls -- time 1000
 //! ```
 
 use linkage_runtime::Linkage;
-use linkage_tests::{casadi, state_sweep};
+use linkage_tests::{casadi, Sweep};
 use models::GaitTrainer;
 use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-/// States of one sweep.
-const SWEEP: usize = 10_000;
-
 /// The implementations, by the name the command line gives them.
 const IMPLS: [&str; 3] = ["casadi", "f64", "f32"];
 
-/// The sweep's states in f64 and in f32.
-struct States {
-    f64: Vec<(f64, f64)>,
-    f32: Vec<(f32, f32)>,
-}
-
-impl States {
-    fn new() -> Self {
-        let f64 = state_sweep(SWEEP);
-        let f32 = f64.iter().map(|&(q, qd)| (q as f32, qd as f32)).collect();
-        States { f64, f32 }
-    }
-
-    /// The sum of d11 over `calls` calls of `which` (one of [`IMPLS`]).
-    fn sum_d11(&self, which: &str, calls: usize) -> f64 {
-        let m = GaitTrainer;
-        match which {
-            "casadi" => sum_d11(&self.f64, calls, |q, qd| {
-                casadi::gait_trainer_terms(q, qd).d11
-            }),
-            "f64" => sum_d11(&self.f64, calls, |q, qd| m.terms(q, qd).unwrap().d11),
-            "f32" => sum_d11(&self.f32, calls, |q, qd| m.terms(q, qd).unwrap().d11.into()),
-            _ => unreachable!("{which} is checked against IMPLS"),
-        }
+/// The sum of d11 over `calls` calls of `which` (one of [`IMPLS`]) at the states of `sweep`.
+fn sum_d11(sweep: &Sweep, which: &str, calls: usize) -> f64 {
+    let m = GaitTrainer;
+    match which {
+        "casadi" => cycle_sum(&sweep.f64, calls, |q, qd| {
+            casadi::gait_trainer_terms(q, qd).d11
+        }),
+        "f64" => cycle_sum(&sweep.f64, calls, |q, qd| m.terms(q, qd).unwrap().d11),
+        "f32" => cycle_sum(&sweep.f32, calls, |q, qd| {
+            m.terms(q, qd).unwrap().d11.into()
+        }),
+        _ => unreachable!("{which} is checked against IMPLS"),
     }
 }
 
 /// The sum of `d11(q, qd)` over `calls` states, cycling through `states`.
-fn sum_d11<S: Copy>(states: &[(S, S)], calls: usize, d11: impl Fn(S, S) -> f64) -> f64 {
+fn cycle_sum<S: Copy>(states: &[(S, S)], calls: usize, d11: impl Fn(S, S) -> f64) -> f64 {
     states
         .iter()
         .cycle()
@@ -73,13 +59,13 @@ fn sum_d11<S: Copy>(states: &[(S, S)], calls: usize, d11: impl Fn(S, S) -> f64) 
 }
 
 /// Best and median time per call (ns) of each of [`IMPLS`], over `rounds` interleaved sweeps.
-fn time(states: &States, rounds: usize) -> [(f64, f64); 3] {
+fn time(sweep: &Sweep, rounds: usize) -> [(f64, f64); 3] {
     let mut ns = [const { Vec::new() }; 3];
     for _ in 0..rounds {
         for (k, which) in IMPLS.iter().enumerate() {
             let start = Instant::now();
-            black_box(states.sum_d11(which, SWEEP));
-            ns[k].push(start.elapsed().as_secs_f64() * 1e9 / SWEEP as f64);
+            black_box(sum_d11(sweep, which, Sweep::LEN));
+            ns[k].push(start.elapsed().as_secs_f64() * 1e9 / Sweep::LEN as f64);
         }
     }
     ns.map(|mut t| {
@@ -100,14 +86,18 @@ fn main() -> ExitCode {
         eprintln!("terms_calls: {count:?} (after {which}) is not a count");
         return ExitCode::FAILURE;
     };
-    let states = States::new();
+    let sweep = Sweep::new();
     if which == "time" {
         if count == 0 {
             eprintln!("terms_calls: time needs at least 1 round (got {count})");
             return ExitCode::FAILURE;
         }
-        let t = time(&states, count);
-        println!("{count} interleaved rounds of {SWEEP} calls; ns per call, best / median, and the ratio of the best to ours (f64)");
+        let t = time(&sweep, count);
+        println!(
+            "{count} interleaved rounds of {} calls; ns per call, best / median, and the ratio \
+             of the best to ours (f64)",
+            Sweep::LEN
+        );
         for (which, (best, median)) in IMPLS.iter().zip(t) {
             println!(
                 "{which:>6}: {best:6.1} / {median:6.1} ns, {:.2}x",
@@ -120,7 +110,7 @@ fn main() -> ExitCode {
         eprintln!("terms_calls: {which:?} is none of casadi, f64, f32, time");
         return ExitCode::FAILURE;
     }
-    let sum = states.sum_d11(which, count);
+    let sum = sum_d11(&sweep, which, count);
     println!("{which}: {count} calls, sum of d11 {sum}");
     ExitCode::SUCCESS
 }

@@ -1,17 +1,39 @@
 //! Cross-crate tests live in `tests/`; this library holds what the tests and the benches share:
 //! the CasADi peer of the GaitTrainer's generated terms and the states it is timed at.
 
-/// `n` states `(q, qd)` (rad, rad/s) over one crank turn, as the CasADi comparison times them:
-/// `q` at `n` even steps from 0, `qd` spread over -10 to 10 rad/s (golden-ratio steps).
-pub fn state_sweep(n: usize) -> Vec<(f64, f64)> {
-    let golden = 0.5 * (5.0_f64.sqrt() - 1.0);
-    (0..n)
-        .map(|k| {
-            let q = core::f64::consts::TAU * k as f64 / n as f64;
-            let qd = 20.0 * (k as f64 * golden).fract() - 10.0;
-            (q, qd)
-        })
-        .collect()
+/// The states at which the CasADi comparison times the terms, in f64 and in f32: [`Sweep::LEN`]
+/// crank angles `q` (rad) at even steps over one turn from 0, each with a rate `qd` (rad/s)
+/// spread over -10 to 10 (golden-ratio steps).
+pub struct Sweep {
+    /// `(q, qd)` in f64.
+    pub f64: Vec<(f64, f64)>,
+    /// The same states rounded to f32.
+    pub f32: Vec<(f32, f32)>,
+}
+
+impl Sweep {
+    /// States in one sweep.
+    pub const LEN: usize = 10_000;
+
+    /// The sweep's states.
+    pub fn new() -> Self {
+        let golden = 0.5 * (5.0_f64.sqrt() - 1.0);
+        let f64: Vec<(f64, f64)> = (0..Self::LEN)
+            .map(|k| {
+                let q = core::f64::consts::TAU * k as f64 / Self::LEN as f64;
+                let qd = 20.0 * (k as f64 * golden).fract() - 10.0;
+                (q, qd)
+            })
+            .collect();
+        let f32 = f64.iter().map(|&(q, qd)| (q as f32, qd as f32)).collect();
+        Sweep { f64, f32 }
+    }
+}
+
+impl Default for Sweep {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// CasADi's generated C for every dynamics term of the `GaitTrainer`
