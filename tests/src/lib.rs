@@ -45,8 +45,8 @@ pub mod casadi {
 
     extern "C" {
         /// CasADi's calling convention: `arg` points at the inputs (q, qd), `res` at the one
-        /// 12-vector output; the function needs no integer or real work space (its header's
-        /// `SZ_IW` and `SZ_W` are 0) and no memory slot.
+        /// 12-vector output; the function needs no integer or real work space
+        /// ([`work_sizes`]) and no memory slot.
         #[link_name = "gait_trainer_terms"]
         fn casadi_gait_trainer_terms(
             arg: *const *const f64,
@@ -55,6 +55,30 @@ pub mod casadi {
             w: *mut f64,
             mem: c_int,
         ) -> c_int;
+
+        /// Writes the sizes of the argument and result pointer arrays and of the integer and
+        /// real work spaces that `gait_trainer_terms` needs.
+        #[link_name = "gait_trainer_terms_work"]
+        fn casadi_gait_trainer_terms_work(
+            sz_arg: *mut i64,
+            sz_res: *mut i64,
+            sz_iw: *mut i64,
+            sz_w: *mut i64,
+        ) -> c_int;
+    }
+
+    /// The generated function's needs, as its C states them: `[arguments, results, integer
+    /// work space, real work space]` (what [`gait_trainer_terms`] assumes: `[2, 1, 0, 0]`).
+    pub fn work_sizes() -> [i64; 4] {
+        let mut sz = [-1; 4];
+        let [arg, res, iw, w] = &mut sz;
+        // SAFETY: four valid, writable i64 (CasADi's `casadi_int` is `long long int`).
+        let status = unsafe { casadi_gait_trainer_terms_work(arg, res, iw, w) };
+        assert_eq!(
+            status, 0,
+            "CasADi's gait_trainer_terms_work returned {status}"
+        );
+        sz
     }
 
     /// The `GaitTrainer`'s terms at crank angle `q` (rad) and rate `qd` (rad/s), evaluated by

@@ -58,3 +58,10 @@ fn casadi_terms_agree_with_generated_terms() {
         }
     }
 }
+
+/// The generated C reads two arguments, writes one result and needs no work space: the shapes
+/// `casadi::gait_trainer_terms` passes (it gives null work-space pointers).
+#[test]
+fn casadi_function_needs_no_work_space() {
+    assert_eq!(casadi::work_sizes(), [2, 1, 0, 0]);
+}
