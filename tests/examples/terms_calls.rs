@@ -1,6 +1,7 @@
 //! The GaitTrainer's terms over the bench's states ([`Sweep`], repeated), by CasADi's generated
-//! C (`casadi`) or our generated `terms` (`f64`, `f32`). Prints the sum of d11 so that no call
-//! is dropped.
+//! C (`casadi`) or our generated `terms` (`f64`, `f32`). Every call's whole `Terms` goes through
+//! `black_box`, so that the compiler cannot drop the terms nobody reads from our inlined code
+//! (CasADi's C, an external function, computes them all anyway); the sum of d11 is printed.
 //!
 //! `terms_calls IMPL CALLS` makes `CALLS` calls of one, for instruction counts (`CALLS` 0 gives
 //! the start-up cost to subtract):
@@ -38,11 +39,13 @@ fn sum_d11(sweep: &Sweep, which: &str, calls: usize) -> f64 {
     let m = GaitTrainer;
     match which {
         "casadi" => cycle_sum(&sweep.f64, calls, |q, qd| {
-            casadi::gait_trainer_terms(q, qd).d11
+            black_box(casadi::gait_trainer_terms(q, qd)).d11
         }),
-        "f64" => cycle_sum(&sweep.f64, calls, |q, qd| m.terms(q, qd).unwrap().d11),
+        "f64" => cycle_sum(&sweep.f64, calls, |q, qd| {
+            black_box(m.terms(q, qd).unwrap()).d11
+        }),
         "f32" => cycle_sum(&sweep.f32, calls, |q, qd| {
-            m.terms(q, qd).unwrap().d11.into()
+            black_box(m.terms(q, qd).unwrap()).d11.into()
         }),
         _ => unreachable!("{which} is checked against IMPLS"),
     }
