@@ -273,4 +273,33 @@ linkage! {
         body link5 on P-O6: mass 1.0, com at mid, inertia 0.0075;
         body link6 on O5-O6: mass 1.0, com (120, 15), inertia 0.0075;
     }
+
+    /// A Watt II six-bar as the synthesis varies it, every number a runtime parameter: a drag
+    /// link `O0`-`O1`-`O2`-`O4` (a Grashof double crank: ground 50, input crank 150, coupler
+    /// 170, output 160 mm; s + l = 220 < p + q = 310 with the ground the shortest, so both
+    /// cranks turn fully) whose output link carries, as a rigid point `O5`, the crank of the
+    /// GaitTrainer's four-bar pivoted at `O4` (crank 185, coupler 438, rocker 454 mm about
+    /// `O7` = `O4` + (547.5, 330) mm, the footplate `F` 176 mm from `O6` at -54 deg from
+    /// `O5` -> `O6`). The motor turns the drag link's input crank at constant speed; its output
+    /// turns the four-bar's crank at a varying one. Crank pivot at the origin, both dyads on
+    /// the right. Bodies: slender bars of 10.06 kg/m (the GaitTrainer's mass per length).
+    pub WattSixBarParametric {
+        units(length mm, angle deg, mass kg, inertia kgm2);
+        ground O0 = (0, 0);
+        ground O4 = (param(o4x = 50), param(o4y = 0));
+        ground O7 = (param(o7x = 597.5), param(o7y = 330));
+        crank O1 = about O0, length param(a = 150);
+        dyad O2 = circle(O1, param(b = 170)) & circle(O4, param(c = 160)), right of O1 -> O4;
+        rigid O5 = from O4, param(l1 = 185) at param(delta = 0) from O4 -> O2;
+        dyad O6 = circle(O5, param(l2 = 438)) & circle(O7, param(l4 = 454)), right of O5 -> O7;
+        rigid F = from O6, param(l3 = 176) at param(arm_angle = -54) from O5 -> O6;
+        footplate F;
+        body crank on O0-O1: mass param(m1 = 1.508), com at mid, inertia param(i1 = 0.002828);
+        body drag on O1-O2: mass param(m2 = 1.710), com at mid, inertia param(i2 = 0.004118);
+        body output on O4-O2: mass param(m3 = 1.609), com at mid, inertia param(i3 = 0.003432);
+        body output on O4-O5: mass param(m4 = 1.860), com at mid, inertia param(i4 = 0.005306);
+        body coupler on O5-O6: mass param(m5 = 4.404), com at mid, inertia param(i5 = 0.07041);
+        body coupler on O6-F: mass param(m6 = 1.770), com at mid, inertia param(i6 = 0.004569);
+        body rocker on O7-O6: mass param(m7 = 4.565), com at mid, inertia param(i7 = 0.07842);
+    }
 }

@@ -8,7 +8,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use linkage_runtime::Linkage;
 use linkage_sim::chain;
 use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
-use linkage_synth::{synthesize, FourBarDesign, GaitRecord, MassModel, SearchConfig, Target};
+use linkage_synth::{
+    synthesize, Driven, FourBarDesign, GaitRecord, MassModel, SearchConfig, Target,
+};
 use std::hint::black_box;
 
 /// Sum of squared distances between the design's footplate and the target at constant crank

@@ -4,16 +4,14 @@
 //! [`models::GaitTrainerParametric`] (the GaitTrainer four-bar with every number a runtime
 //! field, its crank pivot at the origin and its wrist on the right of `O1 -> O4`):
 //!
-//! - a right-branch design is that model translated by the crank pivot `O0`;
-//! - a left-branch design is the mirror image of a right-branch one about the vertical line
-//!   through `O0` (`x -> 2 x0 - x`, which keeps gravity pointing down): the mirror turns the
-//!   rocker pivot's offset `(dx, dy)` into `(-dx, dy)`, the arm angle `a` into `-a`, the wrist
-//!   side left into right, and the crank angle `q` into `pi - q`. Its generalised force
-//!   follows from the virtual work `tau dq = tau' dq'` with `dq' = -dq`: `tau = -tau'`, which
-//!   [`FourBarDesign::terms`] writes out term by term.
+//! a right-branch design is that model translated by the crank pivot `O0`, a left-branch design
+//! its mirror image about the vertical line through `O0` ([`Placement`]: the mirror turns the
+//! rocker pivot's offset `(dx, dy)` into `(-dx, dy)`, the arm angle `a` into `-a` and the wrist
+//! side left into right).
 
+use crate::driven::{Drawing, Driven, Param, Placement, Reported};
 use crate::effort::MassModel;
-use linkage_sim::{Grashof, GrashofClass, Linkage, LinkageError, Side, Terms};
+use linkage_sim::{Grashof, GrashofClass, LinkageError, Side, Terms};
 use models::GaitTrainerParametric;
 use std::f64::consts::PI;
 use std::fmt::Write as _;
@@ -63,20 +61,20 @@ impl FourBarDesign {
         }
     }
 
-    /// Whether the design is evaluated as the mirror image of a right-branch model.
-    fn mirrored(&self) -> bool {
-        self.branch == Side::Left
+    /// Where the generated model sits: at the crank pivot, mirrored for a left-branch design.
+    fn placement(&self) -> Placement {
+        Placement {
+            origin: self.crank_pivot,
+            mirrored: self.branch == Side::Left,
+        }
     }
 
     /// The generated model that evaluates this design (crank pivot at its origin), with the
     /// slender-bar bodies of `mass`: the design itself for a right-branch design, its mirror
     /// image about the vertical through O0 for a left-branch one (see the module doc).
     pub fn parametric(&self, mass: &MassModel) -> GaitTrainerParametric {
-        let s = if self.mirrored() { -1.0 } else { 1.0 };
-        let bar = |l: f64| {
-            let m = mass.kg_per_m * l;
-            (m, l / 2.0, m * l * l / 12.0)
-        };
+        let s = self.placement().sign();
+        let bar = |l| mass.bar(l);
         let (m1, c1, i1) = bar(self.crank);
         let (m2, c2, i2) = bar(self.coupler);
         let (m3, c3, i3) = bar(self.arm);
@@ -110,65 +108,13 @@ impl FourBarDesign {
 
     /// The model the footplate is evaluated with: [`FourBarDesign::parametric`] with the
     /// default mass model (masses do not enter the footplate).
-    fn kinematic(&self) -> GaitTrainerParametric {
+    pub(crate) fn kinematic(&self) -> GaitTrainerParametric {
         self.parametric(&MassModel::default())
-    }
-
-    /// The model's crank angle for the design's crank angle `q`.
-    fn model_q(&self, q: f64) -> f64 {
-        if self.mirrored() {
-            PI - q
-        } else {
-            q
-        }
-    }
-
-    /// The design frame's point for the model's point `p`.
-    fn place(&self, p: [f64; 2]) -> [f64; 2] {
-        let x = if self.mirrored() { -p[0] } else { p[0] };
-        [self.crank_pivot[0] + x, self.crank_pivot[1] + p[1]]
     }
 
     /// The footplate O3 at crank angle `q` (rad), m, through the generated code.
     pub fn footplate(&self, q: f64) -> Result<[f64; 2], LinkageError> {
-        Ok(self.place(self.kinematic().footplate(self.model_q(q))?))
-    }
-
-    /// [`FourBarDesign::footplate`] with the model built once, for many crank angles.
-    pub fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_ {
-        let model = self.kinematic();
-        move |q| Ok(self.place(model.footplate(self.model_q(q))?))
-    }
-
-    /// The crank angle at time `t` (s) for a cycle of `period` s: `phase + sense 2 pi t / T`.
-    pub fn crank_angle(&self, t: f64, period: f64) -> f64 {
-        self.phase + self.sense * 2.0 * PI * t / period
-    }
-
-    /// Every dynamics term at crank angle `q` and speed `qd` in the design's own frame and
-    /// crank angle (the footplate placed, its Jacobian and `dJ/dq` with respect to the design's
-    /// `q`), with the slender-bar bodies of `mass`, through the generated `terms`.
-    pub fn terms(&self, q: f64, qd: f64, mass: &MassModel) -> Result<Terms<f64>, LinkageError> {
-        let model = self.parametric(mass);
-        if !self.mirrored() {
-            let mut t = model.terms(q, qd)?;
-            t.footplate = self.place(t.footplate);
-            return Ok(t);
-        }
-        // q' = pi - q, qd' = -qd; x' = -x. P' = P, d11' = d11, dd11 = -dd11', g = -g',
-        // c11 = dd11 qd / 2 = c11'(q', qd'); J = dO3/dq = -M J', dJ/dq = M dJ'/dq'.
-        let t = model.terms(PI - q, -qd)?;
-        Ok(Terms {
-            d11: t.d11,
-            dd11: -t.dd11,
-            c11: t.c11,
-            g: -t.g,
-            potential: t.potential,
-            kinetic: t.kinetic,
-            footplate: self.place(t.footplate),
-            jacobian: [t.jacobian[0], -t.jacobian[1]],
-            jacobian_dq: [-t.jacobian_dq[0], t.jacobian_dq[1]],
-        })
+        self.placement().footplate(&self.kinematic(), q)
     }
 
     /// The ground link |O0 O4|, m.
@@ -208,12 +154,36 @@ impl FourBarDesign {
         let (lo, hi) = self.transmission_range();
         lo.min(PI - hi)
     }
+}
+
+impl Driven for FourBarDesign {
+    fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_ {
+        let (model, at) = (self.kinematic(), self.placement());
+        move |q| at.footplate(&model, q)
+    }
+
+    /// Through the generated `terms` of [`FourBarDesign::parametric`], placed.
+    fn terms(&self, q: f64, qd: f64, mass: &MassModel) -> Result<Terms<f64>, LinkageError> {
+        self.placement().terms(&self.parametric(mass), q, qd)
+    }
+
+    fn motion(&self) -> (f64, f64) {
+        (self.phase, self.sense)
+    }
+
+    fn min_transmission(&self) -> f64 {
+        FourBarDesign::min_transmission(self)
+    }
+}
+
+impl Reported for FourBarDesign {
+    const KIND: &'static str = "four-bar";
 
     /// The design as a `linkage!` entry in mm/deg named `name`, with slender-bar bodies of
     /// `mass` (each bar's mass `kg_per_m * L` at its middle, inertia `m L^2 / 12`; the arm one
     /// body with the coupler), ready to paste into the models file. The crank's sense and
     /// phase, which the models file does not describe, are in the doc comment.
-    pub fn model_rs(&self, name: &str, mass: &MassModel) -> String {
+    fn model_rs(&self, name: &str, mass: &MassModel) -> String {
         let mm = |v: f64| v * 1000.0;
         let side = match self.branch {
             Side::Left => "left",
@@ -261,14 +231,41 @@ impl FourBarDesign {
             ("coupler", "O2-O3", self.arm),
             ("rocker", "O4-O2", self.rocker),
         ] {
-            let m = mass.kg_per_m * l;
+            let (m, _, i) = mass.bar(l);
             let _ = writeln!(
                 s,
-                "    body {body} on {seg}: mass {m}, com at mid, inertia {};",
-                m * l * l / 12.0
+                "    body {body} on {seg}: mass {m}, com at mid, inertia {i};"
             );
         }
         s.push_str("}\n");
         s
+    }
+
+    fn parameters(&self) -> Vec<(&'static str, Param)> {
+        let n = Param::Num;
+        vec![
+            ("crank_pivot_x_m", n(self.crank_pivot[0])),
+            ("crank_pivot_y_m", n(self.crank_pivot[1])),
+            ("rocker_pivot_x_m", n(self.rocker_pivot[0])),
+            ("rocker_pivot_y_m", n(self.rocker_pivot[1])),
+            ("crank_m", n(self.crank)),
+            ("coupler_m", n(self.coupler)),
+            ("rocker_m", n(self.rocker)),
+            ("arm_m", n(self.arm)),
+            ("arm_angle_deg", n(self.arm_angle.to_degrees())),
+            ("branch", Param::Side(self.branch)),
+            ("sense", n(self.sense)),
+            ("phase_deg", n(self.phase.to_degrees())),
+        ]
+    }
+
+    /// Through the generated pose: the crank, coupler, rocker and the arm's triangle.
+    fn drawing(&self, q: f64) -> Option<Drawing> {
+        self.placement().drawing(
+            &self.kinematic(),
+            q,
+            &["O0", "O1", "O2", "O4", "", "O1", "O3", "O2"],
+            &["O0", "O4"],
+        )
     }
 }

@@ -2,7 +2,7 @@
 //! speed) with the measured footplate load and a stated mass model, through the generated
 //! terms: `tau = d11 qdd + c11 qd + g - J^T F` (`qdd = 0` at constant speed).
 
-use crate::design::FourBarDesign;
+use crate::driven::Driven;
 use crate::evaluate::SynthError;
 use crate::Target;
 use std::f64::consts::TAU;
@@ -28,6 +28,15 @@ impl Default for MassModel {
     }
 }
 
+impl MassModel {
+    /// A slender bar of length `l`, m: its mass (kg), centre of mass from its first end (m)
+    /// and inertia about that centre (kg m^2), `(kg_per_m l, l / 2, m l^2 / 12)`.
+    pub fn bar(&self, l: f64) -> (f64, f64, f64) {
+        let m = self.kg_per_m * l;
+        (m, l / 2.0, m * l * l / 12.0)
+    }
+}
+
 /// The crank's state, the footplate load and the motor's torque at one target sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TorqueRow {
@@ -50,14 +59,14 @@ pub struct TorqueRow {
 /// The torque profile of `design` over `target` at constant crank speed `w = 2 pi / T`
 /// ([`Target::period`]) with the load `load[i]` at `target.t[i]` (N) and bodies from `mass`.
 pub fn torque_profile(
-    design: &FourBarDesign,
+    design: &impl Driven,
     target: &Target,
     load: &[[f64; 2]],
     mass: &MassModel,
 ) -> Result<Vec<TorqueRow>, SynthError> {
     crate::evaluate::check_inputs(target, load)?;
     let period = target.period();
-    let qd = design.sense * TAU / period;
+    let qd = design.motion().1 * TAU / period;
     target
         .t
         .iter()

@@ -2,7 +2,7 @@
 //! speed), the shape error (the motor may vary its speed), the transmission angle and the motor
 //! effort with the measured load.
 
-use crate::design::FourBarDesign;
+use crate::driven::Driven;
 use crate::effort::{torque_profile, MassModel, TorqueRow};
 use crate::Target;
 use linkage_sim::LinkageError;
@@ -105,7 +105,7 @@ pub struct Evaluation {
     /// the crank-angle profile that realises the shape fit.
     pub shape_angles: Vec<f64>,
     /// The worst transmission angle over the turn, `min(mu_min, 180 - mu_max)`, degrees (see
-    /// [`FourBarDesign::min_transmission`]).
+    /// [`Driven::min_transmission`]).
     pub min_transmission_deg: f64,
     /// The timed motion's torque at each target sample.
     pub torque: Vec<TorqueRow>,
@@ -118,7 +118,7 @@ pub struct Evaluation {
 }
 
 /// The footplate at each target time for the constant crank speed `w = 2 pi / T`.
-pub fn timed_path(design: &FourBarDesign, target: &Target) -> Result<Vec<[f64; 2]>, SynthError> {
+pub fn timed_path(design: &impl Driven, target: &Target) -> Result<Vec<[f64; 2]>, SynthError> {
     let period = target.period();
     let foot = design.footplate_fn();
     target
@@ -132,13 +132,15 @@ pub fn timed_path(design: &FourBarDesign, target: &Target) -> Result<Vec<[f64; 2
 }
 
 /// Crank angles per turn on which the shape error's nearest points are first sought.
-const SHAPE_GRID: usize = 1440;
+pub const SHAPE_GRID: usize = 1440;
+/// Newton steps of the nearest point's refinement, at most.
+pub const NEWTON_STEPS: usize = 6;
 
 /// For each target point the crank angle of the nearest point of the footplate curve (rad in
 /// [0, 2 pi)) and its distance (m): the nearest of a 0.25 deg grid, then refined by Newton's
 /// method on the squared distance with the generated `J` and `dJ/dq` (kept within one grid step).
 pub fn nearest_on_curve(
-    design: &FourBarDesign,
+    design: &impl Driven,
     points: &[[f64; 2]],
 ) -> Result<Vec<(f64, f64)>, SynthError> {
     let step = TAU / SHAPE_GRID as f64;
@@ -162,7 +164,7 @@ pub fn nearest_on_curve(
                 .expect("the grid is not empty");
             let q0 = k as f64 * step;
             let (mut q, mut best) = (q0, dist2(curve[k]));
-            for _ in 0..6 {
+            for _ in 0..NEWTON_STEPS {
                 let t = design
                     .terms(q, 0.0, &mass)
                     .map_err(|source| SynthError::Linkage { q, source })?;
@@ -195,7 +197,7 @@ fn rms(values: impl Iterator<Item = f64>) -> f64 {
 /// Every figure of merit of `design` on `target`, with the load `load[i]` (N) at `target.t[i]`
 /// and the bodies of `mass`.
 pub fn evaluate(
-    design: &FourBarDesign,
+    design: &impl Driven,
     target: &Target,
     load: &[[f64; 2]],
     mass: &MassModel,

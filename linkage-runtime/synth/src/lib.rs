@@ -12,19 +12,28 @@
 //! - [`effort`]: the slender-bar mass model and the crank torque over a stride.
 //! - [`evaluate`]: timed and shape path errors, transmission, torque and power of a design.
 //! - [`search`]: the synthesis ([`synthesize`]) and its front of path error against torque.
+//! - [`shape_fit`]: the four-bar nearest the target's shape ([`minimise_shape`]).
+//! - [`six_bar`]: the Stephenson III six-bar ([`SixBarDesign`]) and its synthesis
+//!   ([`synthesize_six_bar`]).
 
 pub mod design;
+pub mod driven;
 pub mod effort;
 pub mod evaluate;
 pub mod fit;
 pub mod gait;
 pub mod search;
+pub mod shape_fit;
+pub mod six_bar;
 pub mod target;
 
 pub use design::FourBarDesign;
+pub use driven::{Drawing, Driven, Param, Reported};
 pub use effort::{torque_profile, MassModel, TorqueRow};
 pub use evaluate::{evaluate, Evaluation, SynthError};
 pub use fit::{constant_speed_fit, ConstantSpeedFit};
 pub use gait::{GaitError, GaitRecord, Stride};
 pub use search::{synthesize, ParetoPoint, SearchConfig, SearchResult};
+pub use shape_fit::{minimise_shape, ShapeFit};
+pub use six_bar::{synthesize_six_bar, SixBarDesign};
 pub use target::{read_target, Target, TargetError};

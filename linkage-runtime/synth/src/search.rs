@@ -41,6 +41,7 @@
 //! by the global stage, or one torque profile. Deterministic: one thread, a seeded stream.
 
 use crate::design::FourBarDesign;
+use crate::driven::Driven;
 use crate::effort::MassModel;
 use crate::evaluate::{check_inputs, evaluate, Evaluation, SynthError};
 use crate::Target;
@@ -88,8 +89,8 @@ impl Default for SearchConfig {
 
 /// One design of the front of timed path error against RMS torque.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ParetoPoint {
-    pub design: FourBarDesign,
+pub struct ParetoPoint<D = FourBarDesign> {
+    pub design: D,
     /// Timed path RMS, m.
     pub timed_rms: f64,
     /// RMS crank torque, N m.
@@ -98,13 +99,16 @@ pub struct ParetoPoint {
 
 /// What a synthesis found.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SearchResult {
+pub struct SearchResult<D = FourBarDesign> {
     /// The design with the smallest timed path error within the constraints.
-    pub best: FourBarDesign,
+    pub best: D,
     /// Its figures of merit.
     pub evaluation: Evaluation,
     /// The non-dominated designs (timed path RMS against RMS torque), by increasing path error.
-    pub pareto: Vec<ParetoPoint>,
+    pub pareto: Vec<ParetoPoint<D>>,
+    /// Every design the local stage refined within the constraints, by increasing timed path
+    /// error (the starts of a shape fit).
+    pub designs: Vec<D>,
     /// Objective evaluations spent.
     pub evaluations: usize,
     /// Wall time of the search, s.
@@ -112,9 +116,9 @@ pub struct SearchResult {
 }
 
 /// Penalty weight of the link-length bounds, per metre of violation.
-const PENALTY: f64 = 1000.0;
+pub(crate) const PENALTY: f64 = 1000.0;
 /// The penalised bounds lie this far inside the configured ones, m.
-const BOUND_MARGIN: f64 = 1e-4;
+pub(crate) const BOUND_MARGIN: f64 = 1e-4;
 
 /// The smallest budget (objective evaluations) a search accepts.
 pub const MIN_BUDGET: usize = 1000;
@@ -123,12 +127,12 @@ pub const MIN_BUDGET: usize = 1000;
 /// its parameters 0.1 mm inside each bound).
 pub const MIN_LINK_SPAN: f64 = 1e-3;
 /// The transmission bound the parametrisation keeps lies this far inside the configured one.
-const MU_MARGIN: f64 = 1e-6;
+pub(crate) const MU_MARGIN: f64 = 1e-6;
 /// Unknowns per design.
 const DIM: usize = 10;
 
 /// `lo + (hi - lo) (1 + sin z) / 2`.
-fn bounded(z: f64, lo: f64, hi: f64) -> f64 {
+pub(crate) fn bounded(z: f64, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * 0.5 * (1.0 + z.sin())
 }
 /// The `z` of a fraction `u` in [0, 1] of a bounded range.
@@ -136,8 +140,17 @@ fn unbound(u: f64) -> f64 {
     (2.0 * u.clamp(0.0, 1.0) - 1.0).asin()
 }
 
+/// The `z` of a value `v` of the bounded range `[lo, hi]` (0 for an empty range).
+pub(crate) fn within(v: f64, lo: f64, hi: f64) -> f64 {
+    if hi > lo {
+        unbound((v - lo) / (hi - lo))
+    } else {
+        0.0
+    }
+}
+
 /// What the decoding of `z` needs: the target's samples and the constraint settings.
-struct Space {
+pub(crate) struct Space {
     branch: Side,
     sense: f64,
     /// cos of the kept transmission bound.
@@ -151,7 +164,7 @@ struct Space {
 }
 
 impl Space {
-    fn new(config: &SearchConfig, branch: Side, sense: f64) -> Space {
+    pub(crate) fn new(config: &SearchConfig, branch: Side, sense: f64) -> Space {
         let mu0 = config.min_transmission_deg.to_radians() + MU_MARGIN;
         let (c, s) = (mu0.cos(), mu0.sin());
         Space {
@@ -167,7 +180,7 @@ impl Space {
     }
 
     /// The design of `z` (see the module doc).
-    fn decode(&self, z: &[f64]) -> FourBarDesign {
+    pub(crate) fn decode(&self, z: &[f64]) -> FourBarDesign {
         let o0 = [
             bounded(z[0], self.lo[0], self.hi[0]),
             bounded(z[1], self.lo[1], self.hi[1]),
@@ -177,23 +190,13 @@ impl Space {
             bounded(z[3], self.lo[1], self.hi[1]),
         ];
         let g = (o4[0] - o0[0]).hypot(o4[1] - o0[1]);
-        let s1 = bounded(z[4], 0.02 * self.s1_max, self.s1_max);
-        let l1 = s1 * g;
-        let s_min = (2.0 * s1 / (self.c * (1.0 + s1 * s1))).min(1.0);
-        let a = s_min.asin();
-        let two_b = bounded(z[5], a, PI - a);
-        let s = two_b.sin();
-        let (d_min, d_max) = (g - l1, g + l1);
-        let r_lo = d_max / (1.0 + self.c * s).sqrt();
-        let r_hi = (d_min / (1.0 - self.c * s).sqrt()).max(r_lo);
-        let r = bounded(z[6], r_lo, r_hi);
-        let b = 0.5 * two_b;
+        let [l1, l2, l4] = self.lengths(g, &z[4..7]);
         FourBarDesign {
             crank_pivot: o0,
             rocker_pivot: o4,
             crank: l1,
-            coupler: r * b.cos(),
-            rocker: r * b.sin(),
+            coupler: l2,
+            rocker: l4,
             arm: bounded(z[7], self.min_link, self.max_link),
             arm_angle: z[8],
             branch: self.branch,
@@ -202,14 +205,76 @@ impl Space {
         }
     }
 
-    /// The link-length violations (m, 0 when inside the penalised bounds).
-    fn violations(&self, d: &FourBarDesign) -> [f64; 6] {
+    /// The three lengths of `z` (three unknowns) next to the distance `g` between two
+    /// pivots: `l1 = s1 g` (`s1` at most `s1_max`) and `(l2, l4) = r (cos b, sin b)` with the
+    /// transmission angle between `l2` and `l4` within the kept bound wherever the distance
+    /// between their far ends is `g - l1` or `g + l1` (see the module doc). For a crank-rocker
+    /// `g` is the ground and `l1` the crank; for a drag link `g` is the input crank and `l1`
+    /// the ground, the same two extremes.
+    pub(crate) fn lengths(&self, g: f64, z: &[f64]) -> [f64; 3] {
+        let s1 = bounded(z[0], 0.02 * self.s1_max, self.s1_max);
+        let l1 = s1 * g;
+        let s_min = (2.0 * s1 / (self.c * (1.0 + s1 * s1))).min(1.0);
+        let a = s_min.asin();
+        let two_b = bounded(z[1], a, PI - a);
+        let s = two_b.sin();
+        let (d_min, d_max) = (g - l1, g + l1);
+        let r_lo = d_max / (1.0 + self.c * s).sqrt();
+        let r_hi = (d_min / (1.0 - self.c * s).sqrt()).max(r_lo);
+        let r = bounded(z[2], r_lo, r_hi);
+        let b = 0.5 * two_b;
+        [l1, r * b.cos(), r * b.sin()]
+    }
+
+    /// The three unknowns that [`Space::lengths`] maps to `l1`, `l2`, `l4` next to `g`.
+    pub(crate) fn encode_lengths(&self, g: f64, l1: f64, l2: f64, l4: f64) -> [f64; 3] {
+        let s1 = l1 / g;
+        let s_min = (2.0 * s1 / (self.c * (1.0 + s1 * s1))).min(1.0);
+        let a = s_min.asin();
+        let two_b = 2.0 * l4.atan2(l2);
+        let r = l2.hypot(l4);
+        let r_lo = (g + l1) / (1.0 + self.c * two_b.sin()).sqrt();
+        let r_hi = ((g - l1) / (1.0 - self.c * two_b.sin()).sqrt()).max(r_lo);
+        [
+            within(s1, 0.02 * self.s1_max, self.s1_max),
+            within(two_b, a, PI - a),
+            within(r, r_lo, r_hi),
+        ]
+    }
+
+    /// A `z` that [`Space::decode`]s to `d` (its branch and sense are the space's), where `d`
+    /// lies inside the parametrised set (a feasible design does).
+    pub(crate) fn encode(&self, d: &FourBarDesign) -> Vec<f64> {
+        let frac = |v: f64, k: usize| (v - self.lo[k]) / (self.hi[k] - self.lo[k]);
+        let [z4, z5, z6] = self.encode_lengths(d.ground(), d.crank, d.coupler, d.rocker);
+        vec![
+            unbound(frac(d.crank_pivot[0], 0)),
+            unbound(frac(d.crank_pivot[1], 1)),
+            unbound(frac(d.rocker_pivot[0], 0)),
+            unbound(frac(d.rocker_pivot[1], 1)),
+            z4,
+            z5,
+            z6,
+            within(d.arm, self.min_link, self.max_link),
+            d.arm_angle,
+            d.phase,
+        ]
+    }
+
+    /// The penalty residuals of the crank, coupler and rocker bounds into `out` (six).
+    pub(crate) fn penalties(&self, d: &FourBarDesign, out: &mut [f64]) {
+        self.link_penalties(&[d.crank, d.coupler, d.rocker], out);
+    }
+
+    /// The penalty residuals of `lengths` (two each: below the shortest, above the longest):
+    /// `PENALTY` times the violation of the bounds kept `BOUND_MARGIN` inside the configured
+    /// ones, 0 inside them.
+    pub(crate) fn link_penalties(&self, lengths: &[f64], out: &mut [f64]) {
         let (lo, hi) = (self.min_link + BOUND_MARGIN, self.max_link - BOUND_MARGIN);
-        let v = |l: f64| [(lo - l).max(0.0), (l - hi).max(0.0)];
-        let [a, b] = v(d.crank);
-        let [c, e] = v(d.coupler);
-        let [f, h] = v(d.rocker);
-        [a, b, c, e, f, h]
+        for (o, &l) in out.chunks_exact_mut(2).zip(lengths) {
+            o[0] = PENALTY * (lo - l).max(0.0);
+            o[1] = PENALTY * (l - hi).max(0.0);
+        }
     }
 }
 
@@ -231,33 +296,56 @@ pub fn feasible(d: &FourBarDesign, config: &SearchConfig) -> bool {
 }
 
 /// The shared state of one synthesis: the target, the evaluation count and the budget.
-struct Run<'a> {
-    target: &'a Target,
-    load: &'a [[f64; 2]],
-    mass: &'a MassModel,
-    period: f64,
-    evaluations: Cell<usize>,
+pub(crate) struct Run<'a> {
+    pub(crate) target: &'a Target,
+    pub(crate) load: &'a [[f64; 2]],
+    pub(crate) mass: &'a MassModel,
+    pub(crate) period: f64,
+    pub(crate) evaluations: Cell<usize>,
     budget: usize,
     /// The current stage's limit (at most `budget`).
     limit: Cell<usize>,
 }
 
-impl Run<'_> {
+impl<'a> Run<'a> {
+    /// A run on `target` with `load` and `mass` that may spend `budget` evaluations.
+    pub(crate) fn new(
+        target: &'a Target,
+        load: &'a [[f64; 2]],
+        mass: &'a MassModel,
+        budget: usize,
+    ) -> Run<'a> {
+        Run {
+            target,
+            load,
+            mass,
+            period: target.period(),
+            evaluations: Cell::new(0),
+            budget,
+            limit: Cell::new(0),
+        }
+    }
+
     /// Gives the next stage `share` more evaluations (within the budget).
-    fn stage(&self, share: usize) {
+    pub(crate) fn stage(&self, share: usize) {
         self.limit.set(
             self.budget
                 .min(self.evaluations.get().saturating_add(share)),
         );
     }
 
+    /// The evaluations left of the budget.
+    pub(crate) fn left(&self) -> usize {
+        self.budget.saturating_sub(self.evaluations.get())
+    }
+
     /// Whether the current stage has spent its share.
-    fn stage_done(&self) -> bool {
+    pub(crate) fn stage_done(&self) -> bool {
         self.evaluations.get() >= self.budget.min(self.limit.get())
     }
 
     /// Counts `k` evaluations; false when the stage's share or the budget is spent.
-    fn spend(&self, k: usize) -> bool {
+    pub(crate) fn spend(&self, k: usize) -> bool {
         let e = self.evaluations.get();
         if e + k > self.budget.min(self.limit.get()) {
             return false;
@@ -268,10 +356,15 @@ impl Run<'_> {
 
     /// The residuals of `d` into `out`: `2 n` path residuals, then, with `torque_weight > 0`,
     /// `n` torque residuals `w tau_i` (m per N m).
-    fn residuals(&self, d: &FourBarDesign, torque_weight: f64, out: &mut [f64]) -> Option<()> {
+    pub(crate) fn residuals(
+        &self,
+        d: &impl Driven,
+        torque_weight: f64,
+        out: &mut [f64],
+    ) -> Option<()> {
         let n = self.target.t.len();
         if torque_weight > 0.0 {
-            let qd = d.sense * TAU / self.period;
+            let qd = d.motion().1 * TAU / self.period;
             for i in 0..n {
                 let q = d.crank_angle(self.target.t[i], self.period);
                 let t = d.terms(q, qd, self.mass).ok()?;
@@ -293,8 +386,8 @@ impl Run<'_> {
     }
 
     /// RMS crank torque of `d` over the timed motion.
-    fn torque_rms(&self, d: &FourBarDesign) -> Option<f64> {
-        let qd = d.sense * TAU / self.period;
+    pub(crate) fn torque_rms(&self, d: &impl Driven) -> Option<f64> {
+        let qd = d.motion().1 * TAU / self.period;
         let mut sum = 0.0;
         for (t, f) in self.target.t.iter().zip(self.load) {
             let tau = d
@@ -307,23 +400,71 @@ impl Run<'_> {
     }
 }
 
-/// One local least-squares problem: `z` and the best point seen (the budget may stop LM
-/// between an evaluation and its acceptance).
-struct Problem<'a, 'r> {
+/// A least-squares problem in unbounded parameters `z`, for [`refine`].
+pub(crate) trait Objective {
+    /// Unknowns.
+    fn dim(&self) -> usize;
+    /// Residuals.
+    fn rows(&self) -> usize;
+    /// Evaluations one call of [`Objective::residuals`] costs.
+    fn cost(&self) -> usize {
+        1
+    }
+    /// The residuals at `z` into `out`; `None` where the design does not assemble.
+    fn residuals(&self, z: &[f64], out: &mut [f64]) -> Option<()>;
+    /// Evaluations one call of [`Objective::jacobian`] costs.
+    fn jacobian_cost(&self) -> usize {
+        (self.dim() + 1) * self.cost()
+    }
+    /// The Jacobian at `z`: by default forward differences of the residuals.
+    fn jacobian(&self, z: &[f64]) -> Option<DMatrix<f64>> {
+        forward_differences(z, self.rows(), |z, out| self.residuals(z, out))
+    }
+}
+
+/// The forward-difference Jacobian at `z` of `f` (`rows` residuals), step `1e-7 (1 + |z_j|)`.
+pub(crate) fn forward_differences(
+    z: &[f64],
+    rows: usize,
+    f: impl Fn(&[f64], &mut [f64]) -> Option<()>,
+) -> Option<DMatrix<f64>> {
+    let mut base = vec![0.0; rows];
+    f(z, &mut base)?;
+    let mut jac = DMatrix::zeros(rows, z.len());
+    let mut z = z.to_vec();
+    let mut col = vec![0.0; rows];
+    for j in 0..z.len() {
+        let h = 1e-7 * (1.0 + z[j].abs());
+        let zj = z[j];
+        z[j] = zj + h;
+        f(&z, &mut col)?;
+        z[j] = zj;
+        for i in 0..rows {
+            jac[(i, j)] = (col[i] - base[i]) / h;
+        }
+    }
+    Some(jac)
+}
+
+/// The four-bar's timed objective: the `2 n` path residuals, the six link-bound penalties
+/// and, with `torque_weight > 0`, the `n` torque residuals.
+struct Timed<'a, 'r> {
     run: &'a Run<'r>,
     space: &'a Space,
     torque_weight: f64,
-    z: DVector<f64>,
-    best: RefCell<(f64, DVector<f64>)>,
 }
 
-impl Problem<'_, '_> {
+impl Objective for Timed<'_, '_> {
+    fn dim(&self) -> usize {
+        DIM
+    }
+
     fn rows(&self) -> usize {
         let n = self.run.target.t.len();
         2 * n + 6 + if self.torque_weight > 0.0 { n } else { 0 }
     }
 
-    fn eval(&self, z: &[f64], out: &mut [f64]) -> Option<()> {
+    fn residuals(&self, z: &[f64], out: &mut [f64]) -> Option<()> {
         let d = self.space.decode(z);
         let n2 = 2 * self.run.target.t.len();
         let (path, pen) = out.split_at_mut(n2);
@@ -332,14 +473,21 @@ impl Problem<'_, '_> {
         self.run.residuals(&d, self.torque_weight, &mut both)?;
         path.copy_from_slice(&both[..n2]);
         torque.copy_from_slice(&both[n2..]);
-        for (p, v) in pen.iter_mut().zip(self.space.violations(&d)) {
-            *p = PENALTY * v;
-        }
+        self.space.penalties(&d, pen);
         Some(())
     }
 }
 
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
+/// One local least-squares problem: `z` and the best point seen (the budget may stop LM
+/// between an evaluation and its acceptance).
+struct Problem<'a, 'r, O: Objective> {
+    run: &'a Run<'r>,
+    objective: &'a O,
+    z: DVector<f64>,
+    best: RefCell<(f64, DVector<f64>)>,
+}
+
+impl<O: Objective> LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_, O> {
     type ResidualStorage = Owned<f64, Dyn>;
     type JacobianStorage = Owned<f64, Dyn, Dyn>;
     type ParameterStorage = Owned<f64, Dyn>;
@@ -353,11 +501,12 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
     }
 
     fn residuals(&self) -> Option<DVector<f64>> {
-        if !self.run.spend(1) {
+        if !self.run.spend(self.objective.cost()) {
             return None;
         }
-        let mut r = DVector::zeros(self.rows());
-        self.eval(self.z.as_slice(), r.as_mut_slice())?;
+        let mut r = DVector::zeros(self.objective.rows());
+        self.objective
+            .residuals(self.z.as_slice(), r.as_mut_slice())?;
         let cost = r.norm_squared();
         let mut best = self.best.borrow_mut();
         if cost < best.0 {
@@ -367,41 +516,23 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
-        if !self.run.spend(DIM + 1) {
+        if !self.run.spend(self.objective.jacobian_cost()) {
             return None;
         }
-        let m = self.rows();
-        let mut base = vec![0.0; m];
-        self.eval(self.z.as_slice(), &mut base)?;
-        let mut jac = DMatrix::zeros(m, DIM);
-        let mut z = self.z.as_slice().to_vec();
-        let mut col = vec![0.0; m];
-        for j in 0..DIM {
-            let h = 1e-7 * (1.0 + z[j].abs());
-            let zj = z[j];
-            z[j] = zj + h;
-            self.eval(&z, &mut col)?;
-            z[j] = zj;
-            for i in 0..m {
-                jac[(i, j)] = (col[i] - base[i]) / h;
-            }
-        }
-        Some(jac)
+        self.objective.jacobian(self.z.as_slice())
     }
 }
 
-/// LM from `z0`; the best point seen and its cost (sum of squares).
-fn refine(
+/// LM on `objective` from `z0`; the best point seen and its cost (sum of squares).
+pub(crate) fn refine(
     run: &Run,
-    space: &Space,
+    objective: &impl Objective,
     z0: &[f64],
-    torque_weight: f64,
     patience: usize,
 ) -> Option<(f64, Vec<f64>)> {
     let problem = Problem {
         run,
-        space,
-        torque_weight,
+        objective,
         z: DVector::from_column_slice(z0),
         best: RefCell::new((f64::INFINITY, DVector::from_column_slice(z0))),
     };
@@ -413,6 +544,22 @@ fn refine(
     let (problem, _report) = lm.minimize(problem);
     let (cost, z) = problem.best.into_inner();
     cost.is_finite().then(|| (cost, z.as_slice().to_vec()))
+}
+
+/// LM on the four-bar's timed objective in `space` from `z0`.
+fn refine_timed(
+    run: &Run,
+    space: &Space,
+    z0: &[f64],
+    torque_weight: f64,
+    patience: usize,
+) -> Option<(f64, Vec<f64>)> {
+    let objective = Timed {
+        run,
+        space,
+        torque_weight,
+    };
+    refine(run, &objective, z0, patience)
 }
 
 /// A start of the local stage: its screening cost, branch, sense and `z`.
@@ -561,12 +708,13 @@ fn screen(
 }
 
 /// A refined design with its figures for the front.
-struct Refined {
-    design: FourBarDesign,
-    timed_rms: f64,
-    torque_rms: f64,
-    z: Vec<f64>,
-    space: usize,
+pub(crate) struct Refined<D> {
+    pub(crate) design: D,
+    pub(crate) timed_rms: f64,
+    pub(crate) torque_rms: f64,
+    pub(crate) z: Vec<f64>,
+    /// Which of the search's spaces (branch and sense) `z` is in.
+    pub(crate) space: usize,
 }
 
 /// Finds the four-bar whose footplate follows `target` at constant crank speed best, within
@@ -582,15 +730,7 @@ pub fn synthesize(
     check_inputs(target, load)?;
     check_config(config)?;
     let start = Instant::now();
-    let run = Run {
-        target,
-        load,
-        mass,
-        period: target.period(),
-        evaluations: Cell::new(0),
-        budget: config.budget,
-        limit: Cell::new(0),
-    };
+    let run = Run::new(target, load, mass, config.budget);
     let n = target.t.len();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     // A fifth of the budget screens shapes, 55 % refines the best of them, 15 % polishes the
@@ -628,7 +768,7 @@ pub fn synthesize(
             start.elapsed().as_secs_f64()
         ));
     }
-    let mut refined: Vec<Refined> = Vec::new();
+    let mut refined: Vec<Refined<FourBarDesign>> = Vec::new();
     let report_every = (starts.len() / 5).max(1);
     run.stage(b * 55 / 100);
     for (k, s) in starts.iter().enumerate() {
@@ -636,7 +776,7 @@ pub fn synthesize(
             break;
         }
         let si = space_of(s.branch, s.sense);
-        let Some((_, z)) = refine(&run, &spaces[si], &s.z, 0.0, short_patience) else {
+        let Some((_, z)) = refine_timed(&run, &spaces[si], &s.z, 0.0, short_patience) else {
             continue;
         };
         push_refined(&run, &spaces, si, z, config, &mut refined);
@@ -664,7 +804,7 @@ pub fn synthesize(
         .collect();
     run.stage(b * 15 / 100);
     for (si, z0) in chosen {
-        if let Some((_, z)) = refine(&run, &spaces[si], &z0, 0.0, long_patience) {
+        if let Some((_, z)) = refine_timed(&run, &spaces[si], &z0, 0.0, long_patience) {
             push_refined(&run, &spaces, si, z, config, &mut refined);
         }
     }
@@ -687,7 +827,7 @@ pub fn synthesize(
     run.stage(b);
     for k in [0.05, 0.2, 0.5, 1.0, 2.0, 5.0] {
         let w = base * f64::sqrt(k);
-        if let Some((_, zn)) = refine(&run, &spaces[best_si], &z, w, short_patience * 2) {
+        if let Some((_, zn)) = refine_timed(&run, &spaces[best_si], &z, w, short_patience * 2) {
             push_refined(&run, &spaces, best_si, zn.clone(), config, &mut refined);
             z = zn;
         }
@@ -702,10 +842,12 @@ pub fn synthesize(
         start.elapsed().as_secs_f64()
     ));
     let evaluation = evaluate(&best, target, load, mass)?;
+    refined.sort_by(|a, b| a.timed_rms.total_cmp(&b.timed_rms));
     Ok(SearchResult {
         best,
         evaluation,
         pareto,
+        designs: refined.iter().map(|r| r.design).collect(),
         evaluations: run.evaluations.get(),
         wall_s: start.elapsed().as_secs_f64(),
     })
@@ -719,46 +861,59 @@ fn push_refined(
     si: usize,
     mut z: Vec<f64>,
     config: &SearchConfig,
-    refined: &mut Vec<Refined>,
+    refined: &mut Vec<Refined<FourBarDesign>>,
 ) {
     z[9] = z[9].rem_euclid(TAU);
     z[8] = (z[8] + PI).rem_euclid(TAU) - PI;
     let design = spaces[si].decode(&z);
-    if !feasible(&design, config) {
-        return;
+    if feasible(&design, config) {
+        run.push_refined(design, z, si, refined);
     }
-    let n = run.target.t.len();
-    let mut r = vec![0.0; 2 * n];
-    if !run.spend(2) || run.residuals(&design, 0.0, &mut r).is_none() {
-        return;
+}
+
+impl Run<'_> {
+    /// Adds `design` (of `z` in space `si`, within the constraints) to `refined` if its path
+    /// and torque can be evaluated.
+    pub(crate) fn push_refined<D: Driven>(
+        &self,
+        design: D,
+        z: Vec<f64>,
+        si: usize,
+        refined: &mut Vec<Refined<D>>,
+    ) {
+        let n = self.target.t.len();
+        let mut r = vec![0.0; 2 * n];
+        if !self.spend(2) || self.residuals(&design, 0.0, &mut r).is_none() {
+            return;
+        }
+        let timed_rms = (r.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+        let Some(torque_rms) = self.torque_rms(&design) else {
+            return;
+        };
+        refined.push(Refined {
+            design,
+            timed_rms,
+            torque_rms,
+            z,
+            space: si,
+        });
     }
-    let timed_rms = (r.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-    let Some(torque_rms) = run.torque_rms(&design) else {
-        return;
-    };
-    refined.push(Refined {
-        design,
-        timed_rms,
-        torque_rms,
-        z,
-        space: si,
-    });
 }
 
 /// The non-dominated designs (no other is at least as good in both and better in one), by
 /// increasing path error.
-fn front(refined: &[Refined]) -> Vec<ParetoPoint> {
-    let mut order: Vec<&Refined> = refined.iter().collect();
+pub(crate) fn front<D: Clone>(refined: &[Refined<D>]) -> Vec<ParetoPoint<D>> {
+    let mut order: Vec<&Refined<D>> = refined.iter().collect();
     order.sort_by(|a, b| {
         a.timed_rms
             .total_cmp(&b.timed_rms)
             .then(a.torque_rms.total_cmp(&b.torque_rms))
     });
-    let mut out: Vec<ParetoPoint> = Vec::new();
+    let mut out: Vec<ParetoPoint<D>> = Vec::new();
     for r in order {
         if out.last().is_none_or(|p| r.torque_rms < p.torque_rms) {
             out.push(ParetoPoint {
-                design: r.design,
+                design: r.design.clone(),
                 timed_rms: r.timed_rms,
                 torque_rms: r.torque_rms,
             });
@@ -768,7 +923,7 @@ fn front(refined: &[Refined]) -> Vec<ParetoPoint> {
 }
 
 /// Refuses settings the search cannot work with, naming the value.
-fn check_config(c: &SearchConfig) -> Result<(), SynthError> {
+pub(crate) fn check_config(c: &SearchConfig) -> Result<(), SynthError> {
     let bad = |name: &'static str, value: String, reason: &str| {
         Err(SynthError::Config {
             name,

@@ -3,13 +3,16 @@
 //! independent circle intersection and against the macro's own code path for `model_rs`.
 
 use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
-use linkage_sim::{FourBar, GrashofClass, Side};
+use linkage_sim::Side;
 use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
-use linkage_synth::search::feasible;
 use linkage_synth::{
-    evaluate, synthesize, FourBarDesign, GaitRecord, MassModel, SearchConfig, SearchResult, Target,
+    evaluate, synthesize, Driven, FourBarDesign, GaitRecord, MassModel, Reported, SearchConfig,
+    SearchResult, Target,
 };
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
+
+mod common;
+use common::check_constraints;
 
 fn design(
     o0: [f64; 2],
@@ -93,48 +96,6 @@ fn target_of(d: &FourBarDesign) -> (Target, Vec<[f64; 2]>) {
         })
         .collect();
     (Target { t, points }, load)
-}
-
-/// The law of cosines, written here: Grashof crank-rocker (crank shortest, s + l < p + q) and
-/// the transmission angle at the crank's two positions along the ground line.
-fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
-    let g = (d.rocker_pivot[0] - d.crank_pivot[0]).hypot(d.rocker_pivot[1] - d.crank_pivot[1]);
-    let mut l = [g, d.crank, d.coupler, d.rocker];
-    assert!(
-        d.crank < g && d.crank < d.coupler && d.crank < d.rocker,
-        "{d:?}"
-    );
-    l.sort_by(f64::total_cmp);
-    assert!(l[0] + l[3] < l[1] + l[2], "not Grashof: {d:?}");
-    let mu = |dd: f64| {
-        ((d.coupler.powi(2) + d.rocker.powi(2) - dd * dd) / (2.0 * d.coupler * d.rocker)).acos()
-    };
-    let (lo, hi) = (mu(g - d.crank), mu(g + d.crank));
-    let bound = config.min_transmission_deg.to_radians();
-    assert!(
-        lo >= bound - 1e-12 && hi <= PI - bound + 1e-12,
-        "{lo} {hi} {d:?}"
-    );
-    for len in [d.crank, d.coupler, d.rocker, d.arm] {
-        assert!(len >= config.min_link && len <= config.max_link, "{d:?}");
-    }
-    for p in [d.crank_pivot, d.rocker_pivot] {
-        for (k, v) in p.iter().enumerate() {
-            assert!(*v >= config.footprint[0][k] && *v <= config.footprint[1][k]);
-        }
-    }
-    // And the simulator's four-bar view of the generated model built from the design.
-    let model = d.parametric(&MassModel::default());
-    let fb = FourBar::from_model(&model).unwrap();
-    assert_eq!(fb.grashof().class, GrashofClass::CrankRocker);
-    let r = fb
-        .transmission_range(&model, (0..720).map(|k| k as f64 * TAU / 720.0))
-        .unwrap();
-    assert!(
-        r.min.0 >= bound - 1e-9 && r.max.0 <= PI - bound + 1e-9,
-        "{r:?}"
-    );
-    assert!(feasible(d, config));
 }
 
 fn run(target: &Target, load: &[[f64; 2]], budget: usize, seed: u64) -> SearchResult {
@@ -305,4 +266,45 @@ fn evaluation_figures_follow_from_the_path_and_the_torque() {
         assert!((r.qd - TAU / 1.2).abs() < 1e-12);
     }
     assert!(evaluate(&d, &target, &load[1..], &MassModel::default()).is_err());
+}
+
+#[test]
+fn the_shape_fit_finds_a_known_curve_traced_at_a_varying_speed() {
+    let config = SearchConfig::default();
+    for d in known() {
+        // The curve traced with the crank speed varying by +-40 %: no constant speed follows it.
+        let n = 60;
+        let t: Vec<f64> = (0..n).map(|k| 1.2 * k as f64 / n as f64).collect();
+        let points = t
+            .iter()
+            .map(|&t| {
+                let u = TAU * t / 1.2;
+                d.footplate(d.phase + d.sense * (u + 0.4 * u.sin()))
+                    .unwrap()
+            })
+            .collect();
+        let target = Target { t, points };
+        let start = FourBarDesign {
+            crank: d.crank - 0.005,
+            rocker: d.rocker + 0.005,
+            arm: d.arm + 0.01,
+            ..d
+        };
+        let timed = evaluate(&d, &target, &vec![[0.0; 2]; n], &MassModel::default()).unwrap();
+        assert!(timed.timed_rms > 0.01, "{}", timed.timed_rms);
+        let fit =
+            linkage_synth::minimise_shape(&target, &config, &[start], 20_000, &mut |_| {}).unwrap();
+        // Recovered (to 7 um at worst of the four), well inside the 0.5 mm.
+        assert!(fit.shape_rms < 1e-4, "{} {:?}", fit.shape_rms, fit.design);
+        assert!(fit.evaluations <= 20_000);
+        check_constraints(&fit.design, &config);
+        // The profile is the crank angle of each sample, to the precision of the fit.
+        let again = evaluate(
+            &fit.design,
+            &target,
+            &vec![[0.0; 2]; n],
+            &MassModel::default(),
+        );
+        assert_eq!(again.unwrap().shape_angles, fit.angles);
+    }
 }

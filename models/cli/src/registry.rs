@@ -3,7 +3,7 @@
 use linkage_sim::Model;
 use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
+    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar, WattSixBarParametric,
 };
 
 /// Every model of the models file with its default parameters.
@@ -20,6 +20,7 @@ pub fn all() -> Vec<Box<dyn Model>> {
         Box::new(JansenLeg),
         Box::new(WattSixBar),
         Box::new(StephensonSixBar),
+        Box::new(WattSixBarParametric::default()),
     ]
 }
 

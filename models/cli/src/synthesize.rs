@@ -1,4 +1,5 @@
-//! `linkage synthesize`: the four-bar whose footplate follows a target path (by default one
+//! `linkage synthesize`: the four-bar (or, with `--mechanism six-bar`, the Watt II six-bar)
+//! whose footplate follows a target path (by default one
 //! real stride, the ankle relative to the hip) with the motor torque it needs, found by
 //! [`linkage_synth::search::synthesize`], and the files that describe it under `--out`.
 //!
@@ -55,6 +56,20 @@ pub struct Args {
     /// No progress lines on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+    /// The mechanism to synthesize: `four-bar`, or `six-bar` (a Watt II: a drag link driving
+    /// the path four-bar's crank, which gives it a varying speed; starts from the four-bar's
+    /// search).
+    #[arg(long, value_enum, default_value_t = Mechanism::FourBar)]
+    pub mechanism: Mechanism,
+}
+
+/// What `linkage synthesize` designs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mechanism {
+    /// A crank-rocker with a footplate arm.
+    FourBar,
+    /// A Watt II six-bar: a drag link in front of the path four-bar.
+    SixBar,
 }
 
 /// clap value parser for `--seed`.
@@ -211,22 +226,32 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         }
     };
     let problem = Problem::new(args, &settings, &mut note)?;
-    let result = linkage_synth::search::synthesize(
+    let searched = |e: SynthError| match e {
+        // The settings are checked before, with their keys; this is a backstop.
+        SynthError::Config { .. } => CliError::Usage(format!("the search's settings: {e}")),
+        e => CliError::Failed(format!("the search: {e}")),
+    };
+    let (target, load, mass, search) = (
         &problem.target,
         &problem.load,
         &settings.mass,
         &settings.search,
-        &mut note,
-    )
-    .map_err(|e| match e {
-        // The settings are checked before, with their keys; this is a backstop.
-        SynthError::Config { .. } => CliError::Usage(format!("the search's settings: {e}")),
-        e => CliError::Failed(format!("the search: {e}")),
-    })?;
+    );
     let baseline = report::Baseline::measure(model, &problem)
         .map_err(|e| CliError::Failed(format!("{} on the target: {e}", model.name())))?;
-    let files = report::files(&problem, &settings, &result, &baseline, args.scale)
-        .map_err(|e| CliError::Failed(e.to_string()))?;
+    let files = match args.mechanism {
+        Mechanism::FourBar => {
+            let result = linkage_synth::synthesize(target, load, mass, search, &mut note)
+                .map_err(searched)?;
+            report::files(&problem, &settings, &result, &baseline, args.scale)
+        }
+        Mechanism::SixBar => {
+            let result = linkage_synth::synthesize_six_bar(target, load, mass, search, &mut note)
+                .map_err(searched)?;
+            report::files(&problem, &settings, &result, &baseline, args.scale)
+        }
+    }
+    .map_err(|e| CliError::Failed(e.to_string()))?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::Failed(format!("cannot create --out {}: {e}", args.out.display()))
     })?;

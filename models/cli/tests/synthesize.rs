@@ -134,11 +134,24 @@ const FILES: [&str; 9] = [
 
 #[test]
 fn a_small_synthesis_writes_every_file_with_consistent_numbers() {
-    let dir = Scratch::new("full");
+    writes_every_file("four-bar", BUDGET, "SynthesizedFourBar");
+}
+
+#[test]
+fn a_small_six_bar_synthesis_writes_every_file_with_consistent_numbers() {
+    // The six-bar's smallest budget.
+    writes_every_file("six-bar", "10000", "SynthesizedSixBar");
+}
+
+/// A synthesis of `mechanism` at `budget`: every file, numbers that agree, the entry `entry`.
+fn writes_every_file(mechanism: &str, budget: &str, entry: &str) {
+    let dir = Scratch::new(mechanism);
     let out = succeeds(&[
         "synthesize",
+        "--mechanism",
+        mechanism,
         "--budget",
-        BUDGET,
+        budget,
         "--seed",
         "3",
         "--out",
@@ -254,7 +267,12 @@ fn a_small_synthesis_writes_every_file_with_consistent_numbers() {
     );
 
     let model = std::fs::read_to_string(dir.path("model.rs")).unwrap();
-    assert!(model.contains("SynthesizedFourBar"), "{model}");
+    assert!(model.contains(&format!("pub {entry} {{")), "{model}");
+    let path_svg = std::fs::read_to_string(dir.path("path.svg")).unwrap();
+    assert!(
+        path_svg.contains(&format!("{mechanism} at t = 0")),
+        "the linkage is drawn"
+    );
     for svg in ["path.svg", "error.svg", "torque.svg", "pareto.svg"] {
         let text = std::fs::read_to_string(dir.path(svg)).unwrap();
         assert!(
@@ -409,6 +427,20 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
             ["--budget", "`1e3` is not a whole number"],
         ),
         (&["--seed", "-3"], ["--seed", "`-3` is not a whole number"]),
+        (
+            &["--mechanism", "six-bar", "--budget", "9999"],
+            [
+                "budget = 9999",
+                "a six-bar needs at least 10000 evaluations",
+            ],
+        ),
+        (
+            &["--mechanism", "five-bar"],
+            [
+                "invalid value 'five-bar' for '--mechanism",
+                "four-bar, six-bar",
+            ],
+        ),
         (
             &["--budget", "-5"],
             ["--budget", "`-5` is not a whole number"],

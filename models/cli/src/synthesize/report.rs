@@ -7,13 +7,18 @@ use linkage_sim::four_bar::FourBar;
 use linkage_sim::Model;
 use linkage_sim::Side;
 use linkage_study::report::{plot_svg, Cell, Plot, ReportError, Summary, Table};
-use linkage_synth::design::FourBarDesign;
 use linkage_synth::effort::TorqueRow;
 use linkage_synth::search::SearchResult;
+use linkage_synth::{Param, Reported};
 use std::f64::consts::{PI, TAU};
 
-/// The name of the emitted `linkage!` entry.
-pub const MODEL_NAME: &str = "SynthesizedFourBar";
+/// The name of the emitted `linkage!` entry of a design of kind `D`.
+pub fn model_name<D: Reported>() -> &'static str {
+    match D::KIND {
+        "six-bar" => "SynthesizedSixBar",
+        _ => "SynthesizedFourBar",
+    }
+}
 
 /// Crank angles per turn where a curve over the turn is drawn or searched.
 const TURN_STEPS: usize = 3600;
@@ -172,29 +177,6 @@ fn csv(table: &Table, name: &str) -> Result<Vec<u8>, ReportError> {
     })
 }
 
-/// The points of the four-bar at crank angle `q`: O0, O1, O2, O4, O3 (the footplate), or
-/// `None` where it does not assemble.
-fn linkage_points(d: &FourBarDesign, q: f64) -> Option<[[f64; 2]; 5]> {
-    let o0 = d.crank_pivot;
-    let o4 = d.rocker_pivot;
-    let o1 = [o0[0] + d.crank * q.cos(), o0[1] + d.crank * q.sin()];
-    let (dx, dy) = (o4[0] - o1[0], o4[1] - o1[1]);
-    let l = dx.hypot(dy);
-    let a = (d.coupler * d.coupler - d.rocker * d.rocker + l * l) / (2.0 * l);
-    let h2 = d.coupler * d.coupler - a * a;
-    if !(l > 0.0 && h2 >= 0.0) {
-        return None;
-    }
-    let (ux, uy) = (dx / l, dy / l);
-    let h = match d.branch {
-        Side::Left => h2.sqrt(),
-        Side::Right => -h2.sqrt(),
-    };
-    let o2 = [o1[0] + a * ux - h * uy, o1[1] + a * uy + h * ux];
-    let o3 = d.footplate(q).ok()?;
-    Some([o0, o1, o2, o4, o3])
-}
-
 /// Plot points.
 type Points = Vec<(f64, f64)>;
 
@@ -259,31 +241,13 @@ fn side_name(s: Side) -> &'static str {
     }
 }
 
-fn same_design(a: &FourBarDesign, b: &FourBarDesign) -> bool {
-    a.crank_pivot == b.crank_pivot
-        && a.rocker_pivot == b.rocker_pivot
-        && [
-            a.crank,
-            a.coupler,
-            a.rocker,
-            a.arm,
-            a.arm_angle,
-            a.sense,
-            a.phase,
-        ] == [
-            b.crank,
-            b.coupler,
-            b.rocker,
-            b.arm,
-            b.arm_angle,
-            b.sense,
-            b.phase,
-        ]
-        && a.branch == b.branch
-}
-
 /// The emitted `linkage!` entry, under a comment that says where it comes from.
-fn model_rs(problem: &Problem, settings: &Settings, result: &SearchResult, scale: f64) -> String {
+fn model_rs<D: Reported>(
+    problem: &Problem,
+    settings: &Settings,
+    result: &SearchResult<D>,
+    scale: f64,
+) -> String {
     let ev = &result.evaluation;
     format!(
         "// `linkage synthesize` (seed {}, budget {}) on {}{}:\n\
@@ -300,7 +264,7 @@ fn model_rs(problem: &Problem, settings: &Settings, result: &SearchResult, scale
         1e3 * ev.timed_rms,
         1e3 * ev.shape_rms,
         ev.torque_rms,
-        result.best.model_rs(MODEL_NAME, &settings.mass)
+        result.best.model_rs(model_name::<D>(), &settings.mass)
     )
 }
 
@@ -308,10 +272,10 @@ fn model_rs(problem: &Problem, settings: &Settings, result: &SearchResult, scale
 ///
 /// # Errors
 /// When a table cannot be encoded or a plot cannot be drawn.
-pub fn files(
+pub fn files<D: Reported>(
     problem: &Problem,
     settings: &Settings,
-    result: &SearchResult,
+    result: &SearchResult<D>,
     baseline: &Baseline,
     scale: f64,
 ) -> Result<Files, ReportError> {
@@ -345,51 +309,28 @@ pub fn files(
     // pareto.csv, by path error
     let mut front: Vec<_> = result.pareto.iter().collect();
     front.sort_by(|a, b| a.timed_rms.total_cmp(&b.timed_rms));
-    let mut pareto = Table::new(&[
-        "timed_rms_m",
-        "torque_rms_nm",
-        "reported",
-        "crank_pivot_x_m",
-        "crank_pivot_y_m",
-        "rocker_pivot_x_m",
-        "rocker_pivot_y_m",
-        "crank_m",
-        "coupler_m",
-        "rocker_m",
-        "arm_m",
-        "arm_angle_deg",
-        "branch",
-        "sense",
-        "phase_deg",
-    ]);
-    for p in &front {
-        let d = &p.design;
-        let mut row: Vec<Cell> = [
-            p.timed_rms,
-            p.torque_rms,
-            f64::from(u8::from(same_design(d, best))),
-            d.crank_pivot[0],
-            d.crank_pivot[1],
-            d.rocker_pivot[0],
-            d.rocker_pivot[1],
-            d.crank,
-            d.coupler,
-            d.rocker,
-            d.arm,
-            d.arm_angle.to_degrees(),
-        ]
+    let names: Vec<&str> = ["timed_rms_m", "torque_rms_nm", "reported"]
         .into_iter()
-        .map(Cell::Num)
+        .chain(best.parameters().iter().map(|p| p.0))
         .collect();
-        row.push(Cell::from(side_name(d.branch)));
-        row.push(Cell::Num(d.sense));
-        row.push(Cell::Num(d.phase.to_degrees()));
+    let mut pareto = Table::new(&names);
+    for p in &front {
+        let mut row: Vec<Cell> = vec![
+            Cell::Num(p.timed_rms),
+            Cell::Num(p.torque_rms),
+            Cell::Num(f64::from(u8::from(p.design == *best))),
+        ];
+        row.extend(p.design.parameters().into_iter().map(|(_, v)| match v {
+            Param::Num(x) => Cell::Num(x),
+            Param::Side(side) => Cell::from(side_name(side)),
+        }));
         pareto.push(row);
     }
 
     // summary.csv
     let mut s = Summary::new(&format!(
-        "Synthesis: four-bar footplate on {}{}",
+        "Synthesis: {} footplate on {}{}",
+        D::KIND,
         problem.source,
         if scale == 1.0 {
             String::new()
@@ -526,11 +467,15 @@ pub fn files(
         }
         v
     };
+    let foot = best.footplate_fn();
     let curve: Vec<[f64; 2]> = (0..=360)
-        .filter_map(|k| best.footplate(k as f64 * TAU / 360.0).ok())
+        .filter_map(|k| foot(k as f64 * TAU / 360.0).ok())
         .collect();
     let mut path_plot = Plot::new(
-        "Footplate path: target, synthesized four-bar (drawn at t = 0), baseline",
+        &format!(
+            "Footplate path: target, synthesized {} (drawn at t = 0), baseline",
+            D::KIND
+        ),
         "x (mm)",
         "y (mm)",
     )
@@ -538,17 +483,16 @@ pub fn files(
     .series("target", closed(&target.points))
     .series("synthesized footplate", mm(curve.into_iter()))
     .series(&format!("{} (placed)", b.name), closed(&b.curve));
-    if let Some([o0, o1, o2, o4, o3]) = linkage_points(best, best.crank_angle(target.t[0], period))
-    {
-        let gap = [f64::NAN, f64::NAN];
-        path_plot = path_plot
-            .series(
-                "four-bar at t = 0",
-                mm([o0, o1, o2, o4, gap, o1, o3, o2].into_iter()),
-            )
-            .marker("O0", 1e3 * o0[0], 1e3 * o0[1])
-            .marker("O4", 1e3 * o4[0], 1e3 * o4[1])
-            .marker("footplate", 1e3 * o3[0], 1e3 * o3[1]);
+    if let Some(drawing) = best.drawing(best.crank_angle(target.t[0], period)) {
+        path_plot = path_plot.series(
+            &format!("{} at t = 0", D::KIND),
+            mm(drawing.lines.into_iter()),
+        );
+        for (name, p) in drawing.ground {
+            path_plot = path_plot.marker(name, 1e3 * p[0], 1e3 * p[1]);
+        }
+        let f = drawing.footplate;
+        path_plot = path_plot.marker("footplate", 1e3 * f[0], 1e3 * f[1]);
     }
     if problem.hip_at_origin {
         path_plot = path_plot.marker("hip", 0.0, 0.0);
@@ -641,7 +585,31 @@ pub fn files(
 mod tests {
     use super::super::{Args, Problem};
     use super::*;
+    use linkage_synth::design::FourBarDesign;
     use linkage_synth::search::{ParetoPoint, SearchResult};
+
+    /// The points of the four-bar at crank angle `q`: O0, O1, O2, O4, O3 (the footplate), or
+    /// `None` where it does not assemble.
+    fn linkage_points(d: &FourBarDesign, q: f64) -> Option<[[f64; 2]; 5]> {
+        let o0 = d.crank_pivot;
+        let o4 = d.rocker_pivot;
+        let o1 = [o0[0] + d.crank * q.cos(), o0[1] + d.crank * q.sin()];
+        let (dx, dy) = (o4[0] - o1[0], o4[1] - o1[1]);
+        let l = dx.hypot(dy);
+        let a = (d.coupler * d.coupler - d.rocker * d.rocker + l * l) / (2.0 * l);
+        let h2 = d.coupler * d.coupler - a * a;
+        if !(l > 0.0 && h2 >= 0.0) {
+            return None;
+        }
+        let (ux, uy) = (dx / l, dy / l);
+        let h = match d.branch {
+            Side::Left => h2.sqrt(),
+            Side::Right => -h2.sqrt(),
+        };
+        let o2 = [o1[0] + a * ux - h * uy, o1[1] + a * uy + h * ux];
+        let o3 = d.footplate(q).ok()?;
+        Some([o0, o1, o2, o4, o3])
+    }
 
     fn stride_problem() -> Problem {
         let args = Args {
@@ -653,6 +621,7 @@ mod tests {
             config: None,
             print_config: false,
             quiet: true,
+            mechanism: super::super::Mechanism::FourBar,
         };
         Problem::new(&args, &Settings::default(), &mut |_| {}).unwrap()
     }
@@ -705,6 +674,17 @@ mod tests {
             assert!((dist(o4, o2) - design.rocker).abs() < 1e-12);
             assert!((dist(o2, o3) - design.arm).abs() < 1e-9, "q = {q}");
         }
+        // The drawing of the generated pose: the same points.
+        for q in [0.0, 1.0, 2.5, 4.0] {
+            let [o0, o1, o2, o4, o3] = linkage_points(&design, q).unwrap();
+            let drawn = design.drawing(q).unwrap();
+            let gap = [f64::NAN; 2];
+            for (a, b) in drawn.lines.iter().zip([o0, o1, o2, o4, gap, o1, o3, o2]) {
+                assert!(dist(*a, b) < 1e-12 || (a[0].is_nan() && b[0].is_nan()));
+            }
+            assert_eq!(drawn.ground, [("O0", o0), ("O4", o4)]);
+            assert!(dist(drawn.footplate, o3) < 1e-12);
+        }
         let result = SearchResult {
             best: design,
             pareto: vec![ParetoPoint {
@@ -712,6 +692,7 @@ mod tests {
                 timed_rms: ev.timed_rms,
                 torque_rms: ev.torque_rms,
             }],
+            designs: vec![design],
             evaluation: ev,
             evaluations: 10,
             wall_s: 0.5,

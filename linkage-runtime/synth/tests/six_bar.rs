@@ -1,0 +1,224 @@
+//! The Watt II six-bar synthesis: a target traced by a known six-bar is recovered, every
+//! reported design meets the constraints (recomputed from the generated pose and by the law of
+//! cosines), and the emitted `model.rs`, read back by the macro's own parser and derivation,
+//! reproduces the path.
+
+use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
+use linkage_sim::{Linkage, PoseView, Side};
+use linkage_synth::six_bar::feasible_six_bar;
+use linkage_synth::{
+    evaluate, synthesize_six_bar, Driven, FourBarDesign, MassModel, Reported, SearchConfig,
+    SearchResult, SixBarDesign, Target,
+};
+use std::f64::consts::{PI, TAU};
+
+mod common;
+use common::check_constraints;
+
+/// A known six-bar: a crank-rocker path four-bar behind a drag link (ground 30, input crank
+/// 120, coupler 130, output 120 mm: s + l = 160 < p + q = 240, the ground the shortest).
+fn known(branch: Side, sense: f64) -> SixBarDesign {
+    let path = FourBarDesign {
+        crank_pivot: [0.1, -0.9],
+        rocker_pivot: [0.45, -0.7],
+        crank: 0.1,
+        coupler: 0.35,
+        rocker: 0.3,
+        arm: 0.25,
+        arm_angle: 30f64.to_radians(),
+        branch,
+        sense,
+        phase: 0.0,
+    };
+    let alpha = 200f64.to_radians();
+    SixBarDesign {
+        path,
+        input_pivot: [0.1 + 0.03 * alpha.cos(), -0.9 + 0.03 * alpha.sin()],
+        input_crank: 0.12,
+        drag_coupler: 0.13,
+        output_link: 0.12,
+        offset: 40f64.to_radians(),
+        sense,
+        phase: 1.0,
+    }
+}
+
+/// The target a design traces in one period of 1.2 s, 60 samples, and a load.
+fn target_of(d: &SixBarDesign) -> (Target, Vec<[f64; 2]>) {
+    let n = 60;
+    let t: Vec<f64> = (0..n).map(|k| 1.2 * k as f64 / n as f64).collect();
+    let points = t
+        .iter()
+        .map(|&t| d.footplate(d.crank_angle(t, 1.2)).unwrap())
+        .collect();
+    let load = (0..n)
+        .map(|k| {
+            [
+                20.0 * (k as f64).sin(),
+                -150.0 + 50.0 * (0.1 * k as f64).cos(),
+            ]
+        })
+        .collect();
+    (Target { t, points }, load)
+}
+
+/// The angle at `at` between the directions to `a` and `b`, rad in [0, pi].
+fn angle_at(at: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (u, v) = ([a[0] - at[0], a[1] - at[1]], [b[0] - at[0], b[1] - at[1]]);
+    (u[0] * v[1] - u[1] * v[0])
+        .atan2(u[0] * v[0] + u[1] * v[1])
+        .abs()
+}
+
+/// Every constraint of `d`, recomputed: the path four-bar as the four-bar tests do; the drag
+/// link Grashof with its ground the shortest link (a double crank); over a turn of the input
+/// crank through the generated pose, the transmission angles of both loops within the bound
+/// and both the drag link's output and the path crank turning exactly once; the lengths and
+/// the input pivot within the bounds.
+fn check_six_bar(d: &SixBarDesign, config: &SearchConfig) {
+    check_constraints(&d.path, config);
+    let o4 = d.path.crank_pivot;
+    let g = (d.input_pivot[0] - o4[0]).hypot(d.input_pivot[1] - o4[1]);
+    let mut l = [g, d.input_crank, d.drag_coupler, d.output_link];
+    assert!(
+        l[1..].iter().all(|&x| x > g),
+        "the ground is not the shortest: {d:?}"
+    );
+    l.sort_by(f64::total_cmp);
+    assert!(l[0] + l[3] <= l[1] + l[2], "not Grashof: {d:?}");
+    for len in [d.input_crank, d.drag_coupler, d.output_link] {
+        assert!(len >= config.min_link && len <= config.max_link, "{d:?}");
+    }
+    for k in 0..2 {
+        let v = d.input_pivot[k];
+        assert!(
+            v >= config.footprint[0][k] && v <= config.footprint[1][k],
+            "{d:?}"
+        );
+    }
+    let model = d.parametric(&MassModel::default());
+    let bound = config.min_transmission_deg.to_radians();
+    let steps = 1440;
+    let (mut output_turn, mut crank_turn) = (0.0, 0.0);
+    let mut last: Option<(f64, f64)> = None;
+    for k in 0..=steps {
+        let pose = model.pose(k as f64 * TAU / steps as f64).unwrap();
+        let p = |n: &str| pose.point(n).unwrap();
+        for mu in [
+            angle_at(p("O2"), p("O1"), p("O4")),
+            angle_at(p("O6"), p("O5"), p("O7")),
+        ] {
+            assert!(mu >= bound - 1e-9 && mu <= PI - bound + 1e-9, "{mu} {d:?}");
+        }
+        let dir = |a: [f64; 2], b: [f64; 2]| (b[1] - a[1]).atan2(b[0] - a[0]);
+        let now = (dir(p("O4"), p("O2")), dir(p("O4"), p("O5")));
+        if let Some(before) = last {
+            let step = |a: f64, b: f64| (a - b + PI).rem_euclid(TAU) - PI;
+            output_turn += step(now.0, before.0);
+            crank_turn += step(now.1, before.1);
+        }
+        last = Some(now);
+    }
+    // The model's input turns once counter-clockwise: both cranks turn once the same way.
+    assert!((output_turn - TAU).abs() < 1e-9, "{output_turn} {d:?}");
+    assert!((crank_turn - TAU).abs() < 1e-9, "{crank_turn} {d:?}");
+    assert!(feasible_six_bar(d, config));
+}
+
+fn run(target: &Target, load: &[[f64; 2]], budget: usize) -> SearchResult<SixBarDesign> {
+    let config = SearchConfig {
+        budget,
+        ..SearchConfig::default()
+    };
+    synthesize_six_bar(target, load, &MassModel::default(), &config, &mut |_| {}).unwrap()
+}
+
+#[test]
+fn the_known_six_bars_meet_the_constraints() {
+    for (branch, sense) in [(Side::Right, 1.0), (Side::Left, -1.0)] {
+        check_six_bar(&known(branch, sense), &SearchConfig::default());
+    }
+}
+
+#[test]
+fn known_six_bars_are_recovered_and_every_reported_design_meets_the_constraints() {
+    let config = SearchConfig::default();
+    for (branch, sense) in [(Side::Right, 1.0), (Side::Left, -1.0)] {
+        let (target, load) = target_of(&known(branch, sense));
+        let r = run(&target, &load, 100_000);
+        // Exact, to rounding: the shape fit finds the path four-bar, the angle fit the drag
+        // link that times it.
+        assert!(
+            r.evaluation.timed_rms < 1e-9,
+            "{} {:?}",
+            r.evaluation.timed_rms,
+            r.best
+        );
+        assert!(r.evaluations <= 100_000);
+        check_six_bar(&r.best, &config);
+        for p in &r.pareto {
+            check_six_bar(&p.design, &config);
+        }
+    }
+}
+
+#[test]
+fn a_budget_too_small_for_the_six_bar_is_refused() {
+    let (target, load) = target_of(&known(Side::Right, 1.0));
+    let config = SearchConfig {
+        budget: 9999,
+        ..SearchConfig::default()
+    };
+    let e = synthesize_six_bar(&target, &load, &MassModel::default(), &config, &mut |_| {});
+    assert!(e.unwrap_err().to_string().contains("budget = 9999"));
+}
+
+#[test]
+fn the_same_seed_gives_the_same_six_bar() {
+    let (target, load) = target_of(&known(Side::Right, 1.0));
+    let (a, b) = (run(&target, &load, 10_000), run(&target, &load, 10_000));
+    assert_eq!(a.best, b.best);
+    assert_eq!(a.evaluation, b.evaluation);
+    assert_eq!((a.pareto, a.evaluations), (b.pareto, b.evaluations));
+}
+
+#[test]
+fn model_rs_through_the_macros_own_derivation_reproduces_the_path_and_terms() {
+    let mass = MassModel::default();
+    for (branch, sense) in [(Side::Right, 1.0), (Side::Left, -1.0)] {
+        let d = known(branch, sense);
+        let (target, load) = target_of(&d);
+        let e = evaluate(&d, &target, &load, &mass).unwrap();
+        let text = d.model_rs("SynthesizedSixBar", &mass);
+        let file: File = syn::parse_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let model = CodegenModel::from_ast(&file.models[0]).unwrap_or_else(|e| panic!("{e}"));
+        let der = Derivation::build(&model);
+        let dy = &der.dynamics;
+        let outputs = [
+            dy.footplate[0],
+            dy.footplate[1],
+            dy.d11,
+            dy.c11,
+            dy.gravity,
+            dy.jacobian[0],
+            dy.jacobian[1],
+        ];
+        // The path the evaluation reports (path.csv), at the crank angles of its times.
+        let qd = d.sense * TAU / 1.2;
+        for (t, f) in target.t.iter().zip(&e.path) {
+            let q = d.crank_angle(*t, 1.2);
+            let v = sym::eval::eval(&der.dyn_graph, &outputs, &[q, qd]);
+            assert!(
+                (v[0] - f[0]).abs() < 1e-9 && (v[1] - f[1]).abs() < 1e-9,
+                "{text}"
+            );
+            let terms = d.terms(q, qd, &mass).unwrap();
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
+            assert!(
+                close(terms.d11, v[2]) && close(terms.c11, v[3]) && close(terms.g, v[4]),
+                "{terms:?} {v:?}"
+            );
+            assert!(close(terms.jacobian[0], v[5]) && close(terms.jacobian[1], v[6]));
+        }
+    }
+}
