@@ -23,10 +23,12 @@
 //! path four-bar fitted on its shape from the best of its designs ([`crate::minimise_shape`]),
 //! which gives the path crank's angle at each target sample; the drag link's input -> output
 //! angle function fitted to that profile (Levenberg-Marquardt on the angle differences from
-//! seeded random drag links, the path four-bar held); then Levenberg-Marquardt on the whole
-//! six-bar's timed path error from the best angle fits and from the four-bar's best timed
-//! designs behind a near-uniform drag link; a polish of the best and the weighted torque sweep
-//! for the front, as for the four-bar.
+//! seeded random drag links, the path four-bar held), where that profile turns exactly once
+//! (on the stride it does not: the shape fit reaches some target points by skipping back
+//! along its curve); then Levenberg-Marquardt on the whole six-bar's timed path error from the
+//! best angle fits and from the four-bar's best timed designs behind seeded random drag links;
+//! a polish of the best and the weighted torque sweep for the front, as for the four-bar. The
+//! reported design is the one with the smallest timed error of all refined.
 
 use crate::design::FourBarDesign;
 use crate::driven::{Drawing, Driven, Param, Placement, Reported};
