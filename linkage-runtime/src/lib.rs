@@ -19,7 +19,9 @@
 //!   `alloc`.
 //! - `alloc`: [`Mechanism`] (the run-time description that `Linkage::mechanism` returns) and
 //!   [`PoseBuf`].
-//! - Without either, float functions come from `libm`.
+//! - `simd`: the lane vectors of [`lanes`] as [`Real`] scalars, and the batch methods
+//!   [`Linkage::terms_batch`] and [`Linkage::footplate_batch`] (no heap, no std).
+//! - Without `std`, float functions come from `libm`.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
@@ -33,6 +35,8 @@ mod pose;
 mod real;
 
 pub mod control;
+#[cfg(feature = "simd")]
+pub mod lanes;
 
 pub use error::{LinkageError, OutOfReach};
 pub use linkage::{

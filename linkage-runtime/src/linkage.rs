@@ -1,5 +1,7 @@
 //! The traits generated models implement, and the values they return.
 
+#[cfg(feature = "simd")]
+use crate::lanes::Batch;
 #[cfg(feature = "alloc")]
 use crate::Mechanism;
 use crate::{LinkageError, PoseView, Real, Side};
@@ -152,6 +154,40 @@ pub trait Linkage {
     /// Motor torque `tau = d11 qddot + c11 qdot + g - J^T F` for footplate force `force`.
     fn torque<S: Real>(&self, q: S, qd: S, qdd: S, force: [S; 2]) -> Result<S, LinkageError> {
         Ok(self.terms(q, qd)?.torque(qd, qdd, force))
+    }
+
+    /// [`Linkage::terms`] at every state `(q[i], qd[i])`, [`Batch::LANES`] states per call in
+    /// SIMD lanes: passes each state's result to `each`, in order. A state whose lane vector
+    /// fails a guard, and each of the last `len % LANES`, is evaluated by the scalar call, so
+    /// every state gets its own error; a lane's `Ok` differs from the scalar one by rounding
+    /// only (see [`crate::lanes`]). Panics if `q` and `qd` differ in length.
+    #[cfg(feature = "simd")]
+    fn terms_batch<S: Batch>(
+        &self,
+        q: &[S],
+        qd: &[S],
+        each: impl FnMut(Result<Terms<S>, LinkageError>),
+    ) {
+        assert_eq!(q.len(), qd.len(), "one qd per q");
+        crate::lanes::batch(
+            q.len(),
+            S::LANES,
+            |i| self.terms(S::gather(&q[i..]), S::gather(&qd[i..])),
+            |i| self.terms(q[i], qd[i]),
+            each,
+        );
+    }
+
+    /// [`Linkage::footplate`] at every `q[i]`, as [`Linkage::terms_batch`] evaluates terms.
+    #[cfg(feature = "simd")]
+    fn footplate_batch<S: Batch>(&self, q: &[S], each: impl FnMut(Result<[S; 2], LinkageError>)) {
+        crate::lanes::batch(
+            q.len(),
+            S::LANES,
+            |i| self.footplate(S::gather(&q[i..])),
+            |i| self.footplate(q[i]),
+            each,
+        );
     }
 }
 

@@ -27,7 +27,8 @@ pub trait Real:
 {
     /// Converts a constant folded into generated code.
     fn lit(x: f64) -> Self;
-    /// The real part as `f64` (the value itself for plain floats), used for range checks.
+    /// The real part as `f64` (the value itself for plain floats, the first lane of a lane
+    /// vector), which errors report.
     fn re(self) -> f64;
     /// Square root.
     fn sqrt(self) -> Self;
@@ -35,6 +36,31 @@ pub trait Real:
     fn sin_cos(self) -> (Self, Self);
     /// Four-quadrant arctangent of `self / x`.
     fn atan2(self, x: Self) -> Self;
+
+    // The conditions of the guards and input checks of generated code. For a scalar each is
+    // the comparison of its real part; a lane vector (`lanes`, feature `simd`) passes only if
+    // every lane does, so that a failed guard sends the whole vector back to scalar code.
+
+    /// Whether the value is `> 0` (every lane, for a lane vector); NaN fails.
+    #[inline(always)]
+    fn all_positive(self) -> bool {
+        self.re() > 0.0
+    }
+    /// Whether the value is `>= 0` (every lane, for a lane vector); NaN fails.
+    #[inline(always)]
+    fn all_non_negative(self) -> bool {
+        self.re() >= 0.0
+    }
+    /// Whether the value is finite (every lane, for a lane vector).
+    #[inline(always)]
+    fn all_finite(self) -> bool {
+        self.re().is_finite()
+    }
+    /// Whether `|self - target| <= tolerance` (every lane, for a lane vector); NaN fails.
+    #[inline(always)]
+    fn all_near(self, target: Self, tolerance: f64) -> bool {
+        (self.re() - target.re()).abs() <= tolerance
+    }
 }
 
 macro_rules! impl_real_for_float {

@@ -292,7 +292,7 @@ fn param_loads(model: &Model, used: &HashSet<VarId>, first_param: u32) -> TokenS
 
 fn finite_check(var: TokenStream, name: &str) -> TokenStream {
     quote! {
-        if !::linkage_runtime::Real::re(#var).is_finite() {
+        if !::linkage_runtime::Real::all_finite(#var) {
             return Err(::linkage_runtime::LinkageError::NonFinite {
                 name: #name, value: ::linkage_runtime::Real::re(#var),
             });

@@ -220,14 +220,13 @@ impl Body<'_> {
                 };
                 let test = match guard.kind {
                     GuardKind::Positive | GuardKind::Crossing => {
-                        quote!(::linkage_runtime::Real::re(#name) > 0.0)
+                        quote!(::linkage_runtime::Real::all_positive(#name))
                     }
-                    GuardKind::NonNegative => quote!(::linkage_runtime::Real::re(#name) >= 0.0),
+                    GuardKind::NonNegative => {
+                        quote!(::linkage_runtime::Real::all_non_negative(#name))
+                    }
                     GuardKind::Near { tolerance, .. } => {
-                        quote! {
-                            (::linkage_runtime::Real::re(#name) - ::linkage_runtime::Real::re(#target)).abs()
-                                <= #tolerance
-                        }
+                        quote!(::linkage_runtime::Real::all_near(#name, #target, #tolerance))
                     }
                 };
                 let fail = (self.fail)(guard, &quote!(#name), target.as_ref());

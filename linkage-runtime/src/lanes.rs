@@ -1,0 +1,345 @@
+//! Lane vectors as [`Real`] scalars, and batch evaluation over them (feature `simd`).
+//!
+//! [`F64x4`] and [`F32x8`] wrap the SIMD vectors of the `wide` crate: generated code run with
+//! one of them as its scalar evaluates a model at 4 (or 8) states at once. A guard of that code
+//! passes only if it passes in every lane ([`Real::all_positive`] and the like), so a vector
+//! call either succeeds in every lane or returns an error that stands for "some lane failed".
+//! [`Linkage::terms_batch`](crate::Linkage::terms_batch) and
+//! [`Linkage::footplate_batch`](crate::Linkage::footplate_batch) then evaluate those states one
+//! at a time in scalar code, so every state gets its own result: the scalar call's error, or
+//! the lane's value.
+//!
+//! A lane's value differs from the scalar call's by the rounding of `wide`'s `sin_cos`, `atan2`
+//! and, without FMA, its polynomial evaluation: a few ulps of `sin_cos` (see the README's
+//! speed section for the measured agreement of `terms`). Arithmetic and square roots are the
+//! IEEE operations in both; negation flips the sign bit, as scalar negation does.
+
+use crate::{LinkageError, Real, Terms};
+use core::ops::{Add, Div, Mul, Neg, Sub};
+use wide::{CmpGe, CmpGt, CmpLe};
+
+/// A scalar type that has a lane vector: `f64` ([`F64x4`]) and `f32` ([`F32x8`]).
+pub trait Batch: Real {
+    /// The lane vector, `LANES` values of `Self`.
+    type Lanes: Real + Lanes<Scalar = Self>;
+    /// Lanes per vector.
+    const LANES: usize;
+    /// The first `LANES` values of `xs` as a vector (`xs` must hold at least `LANES`).
+    fn gather(xs: &[Self]) -> Self::Lanes;
+}
+
+/// A value computed in lanes: one `Scalar` per lane.
+pub trait Lanes {
+    /// What one lane holds.
+    type Scalar;
+    /// Lane `i`'s value.
+    fn lane(&self, i: usize) -> Self::Scalar;
+}
+
+macro_rules! lane_vector {
+    ($(#[$doc:meta])* $name:ident, $wide:ty, $scalar:ty, $n:literal) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $name($wide);
+
+        impl $name {
+            /// The vector with these lane values.
+            #[inline(always)]
+            pub fn new(lanes: [$scalar; $n]) -> Self {
+                Self(<$wide>::new(lanes))
+            }
+            /// The lane values.
+            #[inline(always)]
+            pub fn to_array(self) -> [$scalar; $n] {
+                self.0.to_array()
+            }
+        }
+
+        impl Add for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, rhs: Self) -> Self {
+                Self(self.0 + rhs.0)
+            }
+        }
+        impl Sub for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, rhs: Self) -> Self {
+                Self(self.0 - rhs.0)
+            }
+        }
+        impl Mul for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, rhs: Self) -> Self {
+                Self(self.0 * rhs.0)
+            }
+        }
+        impl Div for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn div(self, rhs: Self) -> Self {
+                Self(self.0 / rhs.0)
+            }
+        }
+        impl Neg for $name {
+            type Output = Self;
+            /// Flips the sign bit (`wide`'s own `Neg` is `0 - x`, which loses the sign of zero
+            /// that `atan2` reads).
+            #[inline(always)]
+            fn neg(self) -> Self {
+                Self(self.0 ^ <$wide>::splat(-0.0))
+            }
+        }
+
+        impl Real for $name {
+            #[inline(always)]
+            fn lit(x: f64) -> Self {
+                Self(<$wide>::splat(x as $scalar))
+            }
+            #[inline(always)]
+            fn re(self) -> f64 {
+                self.0.as_array_ref()[0] as f64
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                Self(self.0.sqrt())
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                let (s, c) = self.0.sin_cos();
+                (Self(s), Self(c))
+            }
+            #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                Self(self.0.atan2(x.0))
+            }
+            #[inline(always)]
+            fn all_positive(self) -> bool {
+                self.0.cmp_gt(<$wide>::splat(0.0)).all()
+            }
+            #[inline(always)]
+            fn all_non_negative(self) -> bool {
+                self.0.cmp_ge(<$wide>::splat(0.0)).all()
+            }
+            #[inline(always)]
+            fn all_finite(self) -> bool {
+                self.0.is_finite().all()
+            }
+            #[inline(always)]
+            fn all_near(self, target: Self, tolerance: f64) -> bool {
+                (self.0 - target.0)
+                    .abs()
+                    .cmp_le(<$wide>::splat(tolerance as $scalar))
+                    .all()
+            }
+        }
+
+        impl Lanes for $name {
+            type Scalar = $scalar;
+            #[inline(always)]
+            fn lane(&self, i: usize) -> $scalar {
+                self.0.as_array_ref()[i]
+            }
+        }
+
+        impl Batch for $scalar {
+            type Lanes = $name;
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn gather(xs: &[$scalar]) -> $name {
+                let lanes: [$scalar; $n] = xs[..$n].try_into().expect("a slice of LANES values");
+                $name::new(lanes)
+            }
+        }
+    };
+}
+
+lane_vector!(
+    /// Four `f64` lanes (`wide::f64x4`: one AVX register, or two SSE2 registers on the x86-64
+    /// baseline).
+    F64x4,
+    wide::f64x4,
+    f64,
+    4
+);
+lane_vector!(
+    /// Eight `f32` lanes (`wide::f32x8`: one AVX register, or two SSE registers on the x86-64
+    /// baseline).
+    F32x8,
+    wide::f32x8,
+    f32,
+    8
+);
+
+impl<V: Lanes> Lanes for [V; 2] {
+    type Scalar = [V::Scalar; 2];
+    #[inline(always)]
+    fn lane(&self, i: usize) -> Self::Scalar {
+        [self[0].lane(i), self[1].lane(i)]
+    }
+}
+
+impl<V: Lanes> Lanes for Terms<V> {
+    type Scalar = Terms<V::Scalar>;
+    #[inline(always)]
+    fn lane(&self, i: usize) -> Self::Scalar {
+        Terms {
+            d11: self.d11.lane(i),
+            dd11: self.dd11.lane(i),
+            c11: self.c11.lane(i),
+            g: self.g.lane(i),
+            potential: self.potential.lane(i),
+            kinetic: self.kinetic.lane(i),
+            footplate: self.footplate.lane(i),
+            jacobian: self.jacobian.lane(i),
+            jacobian_dq: self.jacobian_dq.lane(i),
+        }
+    }
+}
+
+/// Evaluates `n` states `lanes` at a time: `vector(start)` for the states `start..start +
+/// lanes`, and where it fails (some lane's guard) or for the last `n % lanes` states,
+/// `scalar(i)` for each state `i`; passes every state's result to `each`, in order.
+#[inline(always)]
+pub(crate) fn batch<V: Lanes>(
+    n: usize,
+    lanes: usize,
+    vector: impl Fn(usize) -> Result<V, LinkageError>,
+    scalar: impl Fn(usize) -> Result<V::Scalar, LinkageError>,
+    mut each: impl FnMut(Result<V::Scalar, LinkageError>),
+) {
+    let full = n - n % lanes;
+    for start in (0..full).step_by(lanes) {
+        match vector(start) {
+            Ok(v) => (0..lanes).for_each(|i| each(Ok(v.lane(i)))),
+            Err(_) => (start..start + lanes).for_each(|i| each(scalar(i))),
+        }
+    }
+    (full..n).for_each(|i| each(scalar(i)));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `|a - b|` in ulps of `b` (of the smallest normal where `b` is smaller).
+    fn ulps64(a: f64, b: f64) -> f64 {
+        (a - b).abs() / (b.abs().max(f64::MIN_POSITIVE) * f64::EPSILON)
+    }
+    fn ulps32(a: f32, b: f32) -> f64 {
+        f64::from((a - b).abs() / (b.abs().max(f32::MIN_POSITIVE) * f32::EPSILON))
+    }
+
+    /// Arguments over several turns either side of zero (crank angles, and the angles that
+    /// generated code takes the sine and cosine of), 4 per vector.
+    fn angles() -> impl Iterator<Item = [f64; 4]> {
+        (0..4000).map(|i| core::array::from_fn(|k| (i * 4 + k) as f64 * 1.7e-3 - 13.6))
+    }
+
+    /// `wide`'s sine and cosine against the scalar ones: within 1 ulp of the result where it is
+    /// not small, and 1 ulp of 1 near the zeros (where the scalar result itself is the rounding
+    /// of `x - k pi/2`).
+    #[test]
+    fn f64_sin_cos_is_within_an_ulp_of_the_scalar_one() {
+        for x in angles() {
+            let (s, c) = F64x4::new(x).sin_cos();
+            for k in 0..4 {
+                let (rs, rc) = Real::sin_cos(x[k]);
+                let (ds, dc) = (s.lane(k) - rs, c.lane(k) - rc);
+                for (d, r) in [(ds, rs), (dc, rc)] {
+                    assert!(
+                        d.abs() <= r.abs().max(0.5) * f64::EPSILON,
+                        "at {}: {d}",
+                        x[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn f32_sin_cos_is_within_an_ulp_of_the_scalar_one() {
+        for x in angles() {
+            let x: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32 + (k / 4) as f32 * 0.3);
+            let (s, c) = F32x8::new(x).sin_cos();
+            for k in 0..8 {
+                let (rs, rc) = Real::sin_cos(x[k]);
+                for (v, r) in [(s.lane(k), rs), (c.lane(k), rc)] {
+                    assert!(
+                        (v - r).abs() <= r.abs().max(0.5) * f32::EPSILON,
+                        "at {}",
+                        x[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn atan2_and_sqrt_match_the_scalar_ones() {
+        for x in angles() {
+            let (s, c) = Real::sin_cos(F64x4::new(x));
+            let r = F64x4::new(x.map(|v| 2.0 + v));
+            let a = Real::atan2(s * r, c * r);
+            let root = Real::sqrt(r * r);
+            for k in 0..4 {
+                let (sk, ck, rk) = (s.lane(k), c.lane(k), r.lane(k));
+                let want = Real::atan2(sk * rk, ck * rk);
+                assert!(ulps64(a.lane(k), want) <= 2.0, "atan2 at {}", x[k]);
+                assert_eq!(root.lane(k), Real::sqrt(rk * rk));
+            }
+            let x8: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32);
+            let (s8, c8) = Real::sin_cos(F32x8::new(x8));
+            let a8 = Real::atan2(s8, c8);
+            for k in 0..8 {
+                let want = Real::atan2(s8.lane(k), c8.lane(k));
+                assert!(ulps32(a8.lane(k), want) <= 2.0, "f32 atan2 at {}", x8[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn negation_keeps_the_sign_of_zero() {
+        let z = -F64x4::lit(0.0);
+        assert!(z.to_array().iter().all(|v| v.is_sign_negative()));
+        assert_eq!((-F32x8::lit(2.0)).to_array(), [-2.0; 8]);
+        // atan2(-0, -1) = -pi, as for scalars.
+        let a = Real::atan2(-F64x4::lit(0.0), F64x4::lit(-1.0));
+        assert_eq!(a.to_array(), [Real::atan2(-0.0, -1.0_f64); 4]);
+    }
+
+    /// A guard passes only if every lane passes, and NaN fails it, as the scalar comparisons do.
+    #[test]
+    fn guards_pass_only_where_every_lane_does() {
+        let v = |x: [f64; 4]| F64x4::new(x);
+        assert!(v([1.0, 2.0, 3.0, 4.0]).all_positive());
+        for k in 0..4 {
+            let mut x = [1.0; 4];
+            x[k] = 0.0;
+            assert!(!v(x).all_positive() && v(x).all_non_negative());
+            x[k] = -1e-300;
+            assert!(!v(x).all_non_negative());
+            x[k] = f64::NAN;
+            assert!(!v(x).all_positive() && !v(x).all_non_negative() && !v(x).all_finite());
+            assert!(!v(x).all_near(F64x4::lit(1.0), 1.0));
+            x[k] = f64::INFINITY;
+            assert!(v(x).all_positive() && !v(x).all_finite());
+            x[k] = 1.5;
+            assert!(v(x).all_near(F64x4::lit(1.0), 0.5) && !v(x).all_near(F64x4::lit(1.0), 0.4));
+        }
+        let mut x = [1.0f32; 8];
+        assert!(F32x8::new(x).all_positive() && F32x8::new(x).all_finite());
+        x[7] = f32::NAN;
+        assert!(!F32x8::new(x).all_positive() && !F32x8::new(x).all_finite());
+    }
+
+    #[test]
+    fn gather_takes_the_first_lanes_and_lit_splats() {
+        let xs = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(f64::gather(&xs).to_array(), [1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(F32x8::lit(0.1).to_array(), [0.1f32; 8]);
+        assert_eq!(F64x4::new([7.0, 8.0, 9.0, 10.0]).re(), 7.0);
+    }
+}
