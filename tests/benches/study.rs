@@ -1,7 +1,8 @@
 //! The heavy parts of the study: one simulated second of computed-torque control at 1 kHz
 //! (10 RK4 substeps per period) along the E2 plan, against the same second under PD (the
 //! cheapest controller, so the ratio shows what the model-based law costs), and one full E8
-//! force-to-torque map (one generated Jacobian per degree) against the same map from
+//! force-to-torque map (one generated Jacobian per degree, one by one and in SIMD lanes as E8
+//! computes it) against the same map from
 //! Newton-Euler solves.
 //!
 //! `cargo bench -p linkage-tests --bench study`
@@ -39,6 +40,19 @@ fn bench(c: &mut Criterion) {
                     let j = Model::terms(&m, black_box(f64::from(deg).to_radians()), 0.0)
                         .unwrap()
                         .jacobian;
+                    (-j[0], -j[1])
+                })
+                .collect::<Vec<_>>()
+        })
+    });
+    group.bench_function("E8 map, generated terms in SIMD lanes (361 angles)", |b| {
+        let q: Vec<f64> = (0..=360).map(|deg| f64::from(deg).to_radians()).collect();
+        let qd = vec![0.0; q.len()];
+        b.iter(|| {
+            Model::terms_batch(&m, black_box(&q), &qd)
+                .into_iter()
+                .map(|t| {
+                    let j = t.unwrap().jacobian;
                     (-j[0], -j[1])
                 })
                 .collect::<Vec<_>>()

@@ -207,3 +207,34 @@ fn every_length_and_every_mix_of_failing_lanes() {
 fn q_and_qd_must_pair_up() {
     GaitTrainer.terms_batch(&[0.1, 0.2], &[0.0], |_| {});
 }
+
+/// The object-safe view: a generated model's `Model::terms_batch` is its lanes'
+/// (`Linkage::terms_batch`), a hand-written model's the scalar calls one by one, exactly.
+#[test]
+fn the_model_view_batches_too() {
+    use linkage_sim::test_models::FourBarModel;
+    use linkage_sim::Model;
+    let (q, qd) = states(203, -7.0, 7.0);
+    let generated: &dyn Model = &GaitTrainer;
+    let mut lanes = Vec::new();
+    Linkage::terms_batch(&GaitTrainer, &q, &qd, |r| lanes.push(r));
+    let view = generated.terms_batch(&q, &qd);
+    assert_eq!(format!("{view:?}"), format!("{lanes:?}"));
+    // Lanes that differ from the scalar calls (here, by rounding) show which path ran.
+    let scalar: Vec<_> = q
+        .iter()
+        .zip(&qd)
+        .map(|(&q, &qd)| Linkage::terms(&GaitTrainer, q, qd))
+        .collect();
+    assert_ne!(format!("{view:?}"), format!("{scalar:?}"));
+    let hand: &dyn Model = &FourBarModel::default();
+    let one_by_one: Vec<_> = q
+        .iter()
+        .zip(&qd)
+        .map(|(&q, &qd)| hand.terms(q, qd))
+        .collect();
+    assert_eq!(
+        format!("{:?}", hand.terms_batch(&q, &qd)),
+        format!("{one_by_one:?}")
+    );
+}

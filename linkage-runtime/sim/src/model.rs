@@ -26,6 +26,16 @@ pub trait Model {
     fn torque(&self, q: f64, qd: f64, qdd: f64, force: [f64; 2]) -> Result<f64, LinkageError> {
         Ok(self.terms(q, qd)?.torque(qd, qdd, force))
     }
+    /// [`Model::terms`] at every state `(q[i], qd[i])`, in order: a generated model evaluates
+    /// them in SIMD lanes ([`Linkage::terms_batch`]), any other model one by one. Panics if
+    /// `q` and `qd` differ in length.
+    fn terms_batch(&self, q: &[f64], qd: &[f64]) -> Vec<Result<Terms<f64>, LinkageError>> {
+        assert_eq!(q.len(), qd.len(), "one qd per q");
+        q.iter()
+            .zip(qd)
+            .map(|(&q, &qd)| self.terms(q, qd))
+            .collect()
+    }
 }
 
 impl<L: Linkage> Model for L {
@@ -55,6 +65,11 @@ impl<L: Linkage> Model for L {
     }
     fn terms(&self, q: f64, qd: f64) -> Result<Terms<f64>, LinkageError> {
         Linkage::terms(self, q, qd)
+    }
+    fn terms_batch(&self, q: &[f64], qd: &[f64]) -> Vec<Result<Terms<f64>, LinkageError>> {
+        let mut out = Vec::with_capacity(q.len());
+        Linkage::terms_batch(self, q, qd, |r| out.push(r));
+        out
     }
     fn wrist_name(&self) -> Option<&'static str> {
         L::WRIST.map(|w| w.point)

@@ -18,12 +18,12 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let mut ne_worst = 0.0f64;
     let mut ne_failed = 0usize;
     let (mut fx, mut fy) = (Vec::new(), Vec::new());
-    for q_deg in angle_grid(ctx.config.e8.step_deg) {
-        let q = q_deg.to_radians();
-        let j = model
-            .terms(q, 0.0)
-            .map_err(|e| super::kin_fail(q, e))?
-            .jacobian;
+    let q_degs = angle_grid(ctx.config.e8.step_deg);
+    let qs: Vec<f64> = q_degs.iter().map(|d| d.to_radians()).collect();
+    // Every angle's terms at once, in SIMD lanes.
+    let terms = model.terms_batch(&qs, &vec![0.0; qs.len()]);
+    for ((&q_deg, &q), t) in q_degs.iter().zip(&qs).zip(terms) {
+        let j = t.map_err(|e| super::kin_fail(q, e))?.jacobian;
         let (px, py) = (-j[0], -j[1]);
         table.push_nums(&[q_deg, px, py]);
         fx.push((q_deg, px));
