@@ -1,5 +1,6 @@
 //! The synthesis objective (timed path error of one design over the real stride) through the
-//! generated code, as the search evaluates it, against the same objective through the numeric
+//! generated code, as the search evaluates it (and in SIMD lanes, as the final evaluation
+//! does), against the same objective through the numeric
 //! chain solver on the design's run-time mechanism, in one run; and one whole synthesis.
 //!
 //! `cargo bench -p linkage-tests --bench synthesis`
@@ -22,6 +23,26 @@ fn generated(design: &FourBarDesign, target: &Target) -> f64 {
         .zip(&target.points)
         .map(|(&t, p)| {
             let f = foot(design.crank_angle(t, period)).unwrap();
+            (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
+        })
+        .sum()
+}
+
+/// The same sum with the footplate in SIMD lanes (`FourBarDesign::footplate_batch`, as
+/// `evaluate::timed_path` computes it).
+fn generated_batch(design: &FourBarDesign, target: &Target) -> f64 {
+    let period = target.period();
+    let q: Vec<f64> = target
+        .t
+        .iter()
+        .map(|&t| design.crank_angle(t, period))
+        .collect();
+    design
+        .footplate_batch(&q)
+        .into_iter()
+        .zip(&target.points)
+        .map(|(f, p)| {
+            let f = f.unwrap();
             (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
         })
         .sum()
@@ -63,9 +84,17 @@ fn bench(c: &mut Criterion) {
         numeric(&design, &target, &mech),
     );
     assert!((a - b).abs() <= 1e-9 * a, "generated {a}, chain {b}");
+    let lanes = generated_batch(&design, &target);
+    assert!(
+        (a - lanes).abs() <= 1e-12 * a,
+        "generated {a}, in lanes {lanes}"
+    );
     let mut g = c.benchmark_group("timed path objective over the stride");
     g.bench_function("generated footplate", |bch| {
         bch.iter(|| generated(black_box(&design), black_box(&target)))
+    });
+    g.bench_function("generated footplate in SIMD lanes", |bch| {
+        bch.iter(|| generated_batch(black_box(&design), black_box(&target)))
     });
     g.bench_function("numeric chain solver", |bch| {
         bch.iter(|| numeric(black_box(&design), black_box(&target), black_box(&mech)))

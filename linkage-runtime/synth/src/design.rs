@@ -140,6 +140,16 @@ impl FourBarDesign {
         move |q| Ok(self.place(model.footplate(self.model_q(q))?))
     }
 
+    /// [`FourBarDesign::footplate`] at every `q[i]`, in SIMD lanes through the generated
+    /// `footplate_batch`: each result the scalar call's (to a few ulps), each error its own.
+    pub fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>> {
+        let model_q: Vec<f64> = q.iter().map(|&q| self.model_q(q)).collect();
+        let mut out = Vec::with_capacity(q.len());
+        self.kinematic()
+            .footplate_batch(&model_q, |f| out.push(f.map(|p| self.place(p))));
+        out
+    }
+
     /// The crank angle at time `t` (s) for a cycle of `period` s: `phase + sense 2 pi t / T`.
     pub fn crank_angle(&self, t: f64, period: f64) -> f64 {
         self.phase + self.sense * 2.0 * PI * t / period

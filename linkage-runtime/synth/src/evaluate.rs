@@ -117,17 +117,20 @@ pub struct Evaluation {
     pub power_peak: f64,
 }
 
-/// The footplate at each target time for the constant crank speed `w = 2 pi / T`.
+/// The footplate at each target time for the constant crank speed `w = 2 pi / T` (the samples
+/// in SIMD lanes: [`FourBarDesign::footplate_batch`]).
 pub fn timed_path(design: &FourBarDesign, target: &Target) -> Result<Vec<[f64; 2]>, SynthError> {
     let period = target.period();
-    let foot = design.footplate_fn();
-    target
+    let q: Vec<f64> = target
         .t
         .iter()
-        .map(|&t| {
-            let q = design.crank_angle(t, period);
-            foot(q).map_err(|source| SynthError::Linkage { q, source })
-        })
+        .map(|&t| design.crank_angle(t, period))
+        .collect();
+    design
+        .footplate_batch(&q)
+        .into_iter()
+        .zip(&q)
+        .map(|(f, &q)| f.map_err(|source| SynthError::Linkage { q, source }))
         .collect()
 }
 

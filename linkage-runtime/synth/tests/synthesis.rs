@@ -246,6 +246,25 @@ fn the_footplate_agrees_with_a_circle_intersection_on_both_branches() {
     }
 }
 
+/// The batch (SIMD lanes) footplate is the scalar one on both branches, to 1e-14 m (64 ulps of
+/// these sub-metre coordinates: `wide`'s `sin_cos` rounds differently), over 73 angles (a tail
+/// of one) with a NaN among them, which gets its own error.
+#[test]
+fn the_batch_footplate_is_the_footplate_on_both_branches() {
+    for d in known() {
+        let mut q: Vec<f64> = (0..73).map(|k| k as f64 * TAU / 72.0 - 1.0).collect();
+        q[9] = f64::NAN;
+        for (i, (f, &q)) in d.footplate_batch(&q).iter().zip(&q).enumerate() {
+            match (f, d.footplate(q)) {
+                (Ok(a), Ok(b)) => assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-14, "{q}"),
+                (Err(a), Err(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}")),
+                (a, b) => panic!("state {i}: batch {a:?}, scalar {b:?}"),
+            }
+            assert_eq!(f.is_err(), i == 9);
+        }
+    }
+}
+
 #[test]
 fn model_rs_through_the_macros_own_derivation_reproduces_the_design() {
     let mass = MassModel::default();
