@@ -238,22 +238,17 @@ mod tests {
         (0..4000).map(|i| core::array::from_fn(|k| (i * 4 + k) as f64 * 1.7e-3 - 13.6))
     }
 
-    /// `wide`'s sine and cosine against the scalar ones: within 1 ulp of the result where it is
-    /// not small, and 1 ulp of 1 near the zeros (where the scalar result itself is the rounding
-    /// of `x - k pi/2`).
+    /// `wide`'s sine and cosine against the scalar ones `r`: within `eps max(|r|, 1/2)` (one or
+    /// two ulps of `r`; `eps / 2` absolute near the zeros, where both round `x - k pi / 2`).
     #[test]
     fn f64_sin_cos_is_within_an_ulp_of_the_scalar_one() {
         for x in angles() {
             let (s, c) = F64x4::new(x).sin_cos();
-            for k in 0..4 {
-                let (rs, rc) = Real::sin_cos(x[k]);
+            for (k, &xk) in x.iter().enumerate() {
+                let (rs, rc) = Real::sin_cos(xk);
                 let (ds, dc) = (s.lane(k) - rs, c.lane(k) - rc);
                 for (d, r) in [(ds, rs), (dc, rc)] {
-                    assert!(
-                        d.abs() <= r.abs().max(0.5) * f64::EPSILON,
-                        "at {}: {d}",
-                        x[k]
-                    );
+                    assert!(d.abs() <= r.abs().max(0.5) * f64::EPSILON, "at {xk}: {d}");
                 }
             }
         }
@@ -264,14 +259,10 @@ mod tests {
         for x in angles() {
             let x: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32 + (k / 4) as f32 * 0.3);
             let (s, c) = F32x8::new(x).sin_cos();
-            for k in 0..8 {
-                let (rs, rc) = Real::sin_cos(x[k]);
+            for (k, &xk) in x.iter().enumerate() {
+                let (rs, rc) = Real::sin_cos(xk);
                 for (v, r) in [(s.lane(k), rs), (c.lane(k), rc)] {
-                    assert!(
-                        (v - r).abs() <= r.abs().max(0.5) * f32::EPSILON,
-                        "at {}",
-                        x[k]
-                    );
+                    assert!((v - r).abs() <= r.abs().max(0.5) * f32::EPSILON, "at {xk}");
                 }
             }
         }
@@ -284,18 +275,18 @@ mod tests {
             let r = F64x4::new(x.map(|v| 2.0 + v));
             let a = Real::atan2(s * r, c * r);
             let root = Real::sqrt(r * r);
-            for k in 0..4 {
+            for (k, &xk) in x.iter().enumerate() {
                 let (sk, ck, rk) = (s.lane(k), c.lane(k), r.lane(k));
                 let want = Real::atan2(sk * rk, ck * rk);
-                assert!(ulps64(a.lane(k), want) <= 2.0, "atan2 at {}", x[k]);
+                assert!(ulps64(a.lane(k), want) <= 2.0, "atan2 at {xk}");
                 assert_eq!(root.lane(k), Real::sqrt(rk * rk));
             }
             let x8: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32);
             let (s8, c8) = Real::sin_cos(F32x8::new(x8));
             let a8 = Real::atan2(s8, c8);
-            for k in 0..8 {
+            for (k, &xk) in x8.iter().enumerate() {
                 let want = Real::atan2(s8.lane(k), c8.lane(k));
-                assert!(ulps32(a8.lane(k), want) <= 2.0, "f32 atan2 at {}", x8[k]);
+                assert!(ulps32(a8.lane(k), want) <= 2.0, "f32 atan2 at {xk}");
             }
         }
     }

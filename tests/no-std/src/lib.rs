@@ -1,5 +1,6 @@
 //! A `#![no_std]` user of the models file: `GaitTrainer`'s terms and a computed-torque law in
-//! `f32`, as a motor drive's 1 kHz loop would call them.
+//! `f32`, as a motor drive's 1 kHz loop would call them, and (feature `simd` of the core) the
+//! footplate of many angles at once in SIMD lanes.
 //!
 //! It defines its own panic handler, which only compiles if nothing links `std` (with `std`
 //! linked it is a duplicate `panic_impl` lang item), and it has no allocator, so code that
@@ -22,6 +23,17 @@ pub fn control_step(reference: &JointSample<f32>, q: f32, qd: f32) -> Result<f32
 pub fn footplate(q: f32) -> Option<[f32; 2]> {
     let pose = GaitTrainer.pose(q).ok()?;
     pose.point(GaitTrainer::FOOTPLATE)
+}
+
+/// The footplate (m) at every angle of `q` (rad) into `out` (`None` where the loop does not
+/// close), eight angles per call in `f32` lanes.
+pub fn footplates(q: &[f32], out: &mut [Option<[f32; 2]>]) {
+    let mut slots = out.iter_mut();
+    GaitTrainer.footplate_batch(q, |f| {
+        if let Some(slot) = slots.next() {
+            *slot = f.ok();
+        }
+    });
 }
 
 #[cfg(not(test))]
