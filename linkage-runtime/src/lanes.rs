@@ -5,14 +5,17 @@
 //! passes only if it passes in every lane ([`Real::all_positive`] and the like), so a vector
 //! call either succeeds in every lane or returns an error that stands for "some lane failed".
 //! [`Linkage::terms_batch`](crate::Linkage::terms_batch) and
-//! [`Linkage::footplate_batch`](crate::Linkage::footplate_batch) then evaluate those states one
-//! at a time in scalar code, so every state gets its own result: the scalar call's error, or
-//! the lane's value.
+//! [`Linkage::footplate_batch`](crate::Linkage::footplate_batch) then evaluate the states of
+//! that vector one at a time in scalar code: each gets the scalar call's result (its own error,
+//! or its terms), and every state of a vector that passed gets its lane's value.
 //!
-//! A lane's value differs from the scalar call's by the rounding of `wide`'s `sin_cos`, `atan2`
-//! and, without FMA, its polynomial evaluation: a few ulps of `sin_cos` (see the README's
-//! speed section for the measured agreement of `terms`). Arithmetic and square roots are the
-//! IEEE operations in both; negation flips the sign bit, as scalar negation does.
+//! A lane's value differs from the scalar call's by the rounding of `wide`'s `sin_cos` and
+//! `atan2` only, an ulp or two of std's, which the models' derivatives amplify near their
+//! toggles (the README's section on the generated API gives the measured agreement of
+//! `terms`). Arithmetic and square roots are the IEEE operations in both; negation flips the
+//! sign bit, as scalar negation does. So only a state within that rounding of a loop limit (a
+//! guard's value a few ulps from zero) can pass in its lane and fail as a scalar, or the
+//! reverse.
 
 use crate::{LinkageError, Real, Terms};
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -21,7 +24,7 @@ use wide::{CmpGe, CmpGt, CmpLe};
 /// A scalar type that has a lane vector: `f64` ([`F64x4`]) and `f32` ([`F32x8`]).
 pub trait Batch: Real {
     /// The lane vector, `LANES` values of `Self`.
-    type Lanes: Real + Lanes<Scalar = Self>;
+    type Lanes: Real + PerLane<Scalar = Self>;
     /// Lanes per vector.
     const LANES: usize;
     /// The first `LANES` values of `xs` as a vector (`xs` must hold at least `LANES`).
@@ -29,7 +32,7 @@ pub trait Batch: Real {
 }
 
 /// A value computed in lanes: one `Scalar` per lane.
-pub trait Lanes {
+pub trait PerLane {
     /// What one lane holds.
     type Scalar;
     /// Lane `i`'s value.
@@ -136,7 +139,7 @@ macro_rules! lane_vector {
             }
         }
 
-        impl Lanes for $name {
+        impl PerLane for $name {
             type Scalar = $scalar;
             #[inline(always)]
             fn lane(&self, i: usize) -> $scalar {
@@ -173,7 +176,7 @@ lane_vector!(
     8
 );
 
-impl<V: Lanes> Lanes for [V; 2] {
+impl<V: PerLane> PerLane for [V; 2] {
     type Scalar = [V::Scalar; 2];
     #[inline(always)]
     fn lane(&self, i: usize) -> Self::Scalar {
@@ -181,7 +184,7 @@ impl<V: Lanes> Lanes for [V; 2] {
     }
 }
 
-impl<V: Lanes> Lanes for Terms<V> {
+impl<V: PerLane> PerLane for Terms<V> {
     type Scalar = Terms<V::Scalar>;
     #[inline(always)]
     fn lane(&self, i: usize) -> Self::Scalar {
@@ -203,7 +206,7 @@ impl<V: Lanes> Lanes for Terms<V> {
 /// lanes`, and where it fails (some lane's guard) or for the last `n % lanes` states,
 /// `scalar(i)` for each state `i`; passes every state's result to `each`, in order.
 #[inline(always)]
-pub(crate) fn batch<V: Lanes>(
+pub(crate) fn batch<V: PerLane>(
     n: usize,
     lanes: usize,
     vector: impl Fn(usize) -> Result<V, LinkageError>,
