@@ -162,6 +162,10 @@ impl Driven for FourBarDesign {
         move |q| at.footplate(&model, q)
     }
 
+    fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>> {
+        self.placement().footplate_batch(&self.kinematic(), q)
+    }
+
     /// Through the generated `terms` of [`FourBarDesign::parametric`], placed.
     fn terms_fn(
         &self,

@@ -11,6 +11,10 @@ pub trait Driven {
     /// for many crank angles.
     fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_;
 
+    /// The footplate at every `q[i]`, in SIMD lanes through the generated `footplate_batch`:
+    /// each result the scalar call's (to a few ulps), each error its own.
+    fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>>;
+
     /// Every dynamics term at input crank angle `q` and speed `qd` (the footplate placed in
     /// the target's frame, its Jacobian with respect to `q`), with the bodies of `mass` and the
     /// generated model built once, for many states.
@@ -75,6 +79,18 @@ impl Placement {
     /// The footplate of `model` at the design's crank angle `q`, placed.
     pub fn footplate<M: Linkage>(&self, model: &M, q: f64) -> Result<[f64; 2], LinkageError> {
         Ok(self.place(model.footplate(self.model_q(q))?))
+    }
+
+    /// [`Placement::footplate`] at every `q[i]`, through `model`'s `footplate_batch`.
+    pub fn footplate_batch<M: Linkage>(
+        &self,
+        model: &M,
+        q: &[f64],
+    ) -> Vec<Result<[f64; 2], LinkageError>> {
+        let model_q: Vec<f64> = q.iter().map(|&q| self.model_q(q)).collect();
+        let mut out = Vec::with_capacity(q.len());
+        model.footplate_batch(&model_q, |f| out.push(f.map(|p| self.place(p))));
+        out
     }
 
     /// The terms of `model` at the design's crank angle `q` and speed `qd`, placed: the

@@ -181,6 +181,11 @@ impl Driven for SixBarDesign {
         move |q| at.footplate(&model, q)
     }
 
+    fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>> {
+        self.placement()
+            .footplate_batch(&self.parametric(&MassModel::default()), q)
+    }
+
     fn terms_fn(
         &self,
         mass: &MassModel,
