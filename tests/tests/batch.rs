@@ -133,9 +133,12 @@ macro_rules! every_model {
 /// The agreement of a lane's terms with the scalar call's, in ulps of each term's largest
 /// magnitude over the states (f64: 2.2e-16, f32: 1.2e-7 per ulp). `wide`'s `sin_cos` is within
 /// an ulp or two of the scalar one (`linkage_runtime::lanes`' tests); the models' derivatives
-/// amplify that near their toggles: measured at most 13 ulps over 4001 states, except the
-/// Jansen leg (three dyads in a chain, 8.6 deg from a toggle at its closest): 60.
-const ULPS: f64 = 64.0;
+/// amplify that near their toggles: measured at most 15 ulps over 4001 states, except the
+/// Jansen leg (three dyads in a chain, 8.6 deg from a toggle at its closest): 60 when the
+/// dyads' derivatives differentiated their closed forms, 68.7 since they come from the circle
+/// constraints (the same exact derivatives, another order of roundings; this bound was 64
+/// before that change, and is 128 after it: twice the worst, as it was).
+const ULPS: f64 = 128.0;
 
 /// `q` over a turn and more either side, or over the linear input's stroke and beyond it (the
 /// `LinearRocker` closes for `q` in [-0.162, 0.862] m, so about a fifth of its states fail).
