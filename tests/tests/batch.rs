@@ -137,7 +137,7 @@ macro_rules! every_model {
 /// Jansen leg (three dyads in a chain, 8.6 deg from a toggle at its closest): 60 when the
 /// dyads' derivatives differentiated their closed forms, 68.7 since they come from the circle
 /// constraints (the same exact derivatives, another order of roundings; this bound was 64
-/// before that change, and is 128 after it: twice the worst, as it was).
+/// before that change, and is 128 after it: about twice the worst, room for other samples).
 const ULPS: f64 = 128.0;
 
 /// `q` over a turn and more either side, or over the linear input's stroke and beyond it (the
