@@ -114,6 +114,38 @@ impl Grashof {
     }
 }
 
+/// The crank angles where a four-bar assembles, in closed form: the loop closes at `q` iff the
+/// crank's angle from the ground line O0 -> O4, `phi = wrap(q - ground_angle)`, has `|phi|` in
+/// `[lo, hi]`. `lo > 0` is a loop limit where the wrist dyad folds (`|O1 O4| = |L2 - L4|`),
+/// `hi < pi` one where it stretches straight (`|O1 O4| = L2 + L4`); `lo = 0`, `hi = pi` is a
+/// crank that turns fully.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrankRange {
+    /// Direction of the ground line O0 -> O4, rad.
+    pub ground_angle: f64,
+    /// Smallest `|phi|` where the loop closes, rad in [0, pi].
+    pub lo: f64,
+    /// Largest `|phi|` where the loop closes, rad in [lo, pi].
+    pub hi: f64,
+}
+
+impl CrankRange {
+    /// The loop limits: each crank angle (rad, not wrapped) where the wrist dyad folds or
+    /// stretches, with the direction (+1 or -1) in which `q` moves into the range from it.
+    pub fn limits(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for sign in [1.0, -1.0] {
+            if self.lo > 0.0 {
+                out.push((self.ground_angle + sign * self.lo, sign));
+            }
+            if self.hi < core::f64::consts::PI {
+                out.push((self.ground_angle + sign * self.hi, -sign));
+            }
+        }
+        out
+    }
+}
+
 /// The extremes of the transmission angle over a crank turn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TransmissionRange {
@@ -417,6 +449,25 @@ impl FourBar {
         norm(sub(self.rocker_axis, self.crank_axis))
     }
 
+    /// The crank angles where the loop closes ([`CrankRange`]), or `None` where it closes
+    /// nowhere: from `|O1 O4|^2 = L1^2 + g^2 - 2 L1 g cos(phi)` (`g` the ground length), which
+    /// grows with `|phi|`, between `|L2 - L4|` and `L2 + L4`.
+    pub fn crank_range(&self) -> Option<CrankRange> {
+        let (l1, g) = (self.crank_length, self.ground_length());
+        let (l2, l4) = (self.coupler_length, self.rocker_length);
+        let cos_at = |r: f64| (l1 * l1 + g * g - r * r) / (2.0 * l1 * g);
+        let (fold, stretch) = (cos_at(l2 - l4), cos_at(l2 + l4));
+        if fold < -1.0 || stretch > 1.0 {
+            return None;
+        }
+        // fold >= stretch, so lo <= hi.
+        Some(CrankRange {
+            ground_angle: direction(self.crank_axis, self.rocker_axis),
+            lo: fold.min(1.0).acos(),
+            hi: stretch.max(-1.0).acos(),
+        })
+    }
+
     /// The Grashof class ([`Grashof::of_lengths`]).
     pub fn grashof(&self) -> Grashof {
         Grashof::of_lengths(
@@ -713,6 +764,39 @@ mod grashof_tests {
         let ng = view(0.2, 0.25, 0.3, [0.4, 0.0]).grashof();
         assert_eq!(ng.class, GrashofClass::NonGrashof);
         assert!((ng.margin + 0.05).abs() < 1e-12, "{}", ng.margin);
+    }
+
+    #[test]
+    fn crank_range_ends_where_the_loop_stops_closing() {
+        let o4 = [0.4 * 0.6, 0.4 * 0.8];
+        // (lengths, number of loop limits): crank-rocker, double crank, double rocker,
+        // rocker-crank, non-Grashof (the classes of the test above, the ground turned).
+        for ((l1, l2, l4, g), n) in [
+            ((0.1, 0.35, 0.3, 1.0), 0),
+            ((0.3, 0.45, 0.5, 0.25), 0),
+            ((0.3, 0.1, 0.45, 1.0), 4),
+            ((0.3, 0.45, 0.1, 1.0), 4),
+            ((0.2, 0.25, 0.3, 1.0), 2),
+        ] {
+            let fb = view(l1, l2, l4, [g * o4[0], g * o4[1]]);
+            let r = fb.crank_range().unwrap();
+            assert_eq!(r.limits().len(), n, "{r:?}");
+            for (q, into) in r.limits() {
+                assert!(fb.wrist(q + into * 1e-9).is_some(), "{r:?} at {q}");
+                assert!(fb.wrist(q - into * 1e-9).is_none(), "{r:?} at {q}");
+            }
+            for k in 0..360 {
+                let q = (k as f64).to_radians();
+                let phi = wrap_angle(q - r.ground_angle).abs();
+                assert_eq!(
+                    fb.wrist(q).is_some(),
+                    phi >= r.lo && phi <= r.hi,
+                    "{r:?} at {q}"
+                );
+            }
+        }
+        // Coupler and rocker too short to reach from the crank anywhere.
+        assert_eq!(view(0.1, 0.1, 0.1, [0.5, 0.0]).crank_range(), None);
     }
 
     #[test]

@@ -44,8 +44,8 @@ pub use model::Model;
 
 pub use angle::{wrap_angle, wrap_angle_deg};
 pub use four_bar::{
-    dead_centres, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError, Grashof,
-    GrashofClass, TransmissionRange,
+    dead_centres, CrankRange, DeadCentreKind, DeadCentres, DhOffsets, FourBar, FourBarError,
+    Grashof, GrashofClass, TransmissionRange,
 };
 
 pub use chain::{ChainState, LinkState, PointState};

@@ -455,9 +455,10 @@ mod tests {
     use super::*;
     use crate::chain::{solve, LinkState, PointState};
     use crate::test_models::{
-        gait_trainer, linear_rocker, offset_slider_crank, pendulum, quick_return, toggle_four_bar,
+        gait_trainer, hard_crank_angle, linear_rocker, near_toggle_rel, offset_slider_crank,
+        pendulum, quick_return, toggle_four_bar, FourBarModel, HardPick,
     };
-    use crate::{LinkDef, MassElement};
+    use crate::{DeadCentreKind, FourBar, GrashofClass, LinkDef, MassElement, Model};
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -957,6 +958,117 @@ mod tests {
             Ok(())
         } else {
             Err(format!("{motor} + {load} vs {dt} + {dv}"))
+        }
+    }
+
+    /// Random four-bars of every Grashof class: crank, coupler and rocker 0.1 to 1 m, the
+    /// rocker pivot 0.1 to 1 m from the crank axis in any direction, any footplate arm.
+    fn random_four_bar() -> impl Strategy<Value = FourBarModel> {
+        (
+            (0.1..1.0f64, 0.1..1.0f64, 0.1..1.0f64),
+            (0.1..1.0f64, -PI..PI, 0.05..0.4f64, -PI..PI),
+        )
+            .prop_map(|((l1, l2, l4), (g, dir, l3, arm))| FourBarModel {
+                l1,
+                l2,
+                l3,
+                l4,
+                o4: [g * dir.cos(), g * dir.sin()],
+                arm,
+            })
+    }
+
+    /// A [`HardPick`]: half uniform, a quarter near a loop limit, a quarter at a dead centre.
+    fn hard_pick() -> impl Strategy<Value = HardPick> {
+        (0..4u8, 0.0..1.0f64, 0.0..=6.0f64, any::<usize>())
+            .prop_map(|(kind, t, u, which)| HardPick { kind, t, u, which })
+    }
+
+    /// A crank angle of `m` from `pick` where its loop closes, with its distance from the
+    /// nearest loop limit (rad); `None` where `m` assembles nowhere or a dead centre's
+    /// neighbour does not close.
+    fn hard_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64)> {
+        let fb = FourBar::from_model(m).unwrap();
+        let range = fb.crank_range()?;
+        let dead: Vec<f64> = [DeadCentreKind::Extended, DeadCentreKind::Folded]
+            .into_iter()
+            .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
+            .collect();
+        let (q, distance) = hard_crank_angle(&range, &dead, pick);
+        // The uniform and near-limit picks lie inside the closed-form range: the model must
+        // close there (this checks `crank_range`); a dead centre's neighbour 10^-u away may
+        // be past a limit.
+        let closes = solve(&m.mechanism(), q, 0.0, 0.0).is_ok();
+        assert!(
+            closes || pick.kind == 3,
+            "{m:?} does not close at q = {q} ({pick:?}, {distance} rad from a limit)"
+        );
+        closes.then_some((q, distance))
+    }
+
+    /// The geometries of [`random_four_bar`] include every Grashof class and in particular the
+    /// non-Grashof triple rockers and the double rockers, whose cranks stop at loop limits.
+    #[test]
+    fn random_four_bars_cover_every_grashof_class() {
+        use proptest::strategy::ValueTree;
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let n = 2000;
+        let drawn: Vec<(GrashofClass, bool)> = (0..n)
+            .map(|_| {
+                let m = random_four_bar().new_tree(&mut runner).unwrap().current();
+                let fb = FourBar::from_model(&m).unwrap();
+                let limited = fb.crank_range().is_some_and(|r| !r.limits().is_empty());
+                (fb.grashof().class, limited)
+            })
+            .collect();
+        let count = |class, limited| drawn.iter().filter(|&&d| d == (class, limited)).count();
+        // Each class in at least 1 % of the draws, those whose crank cannot turn fully (triple
+        // rockers, double rockers, rocker-cranks) with loop limits.
+        for class in [
+            GrashofClass::CrankRocker,
+            GrashofClass::DoubleCrank,
+            GrashofClass::DoubleRocker,
+            GrashofClass::RockerCrank,
+            GrashofClass::NonGrashof,
+        ] {
+            let limited = !matches!(class, GrashofClass::CrankRocker | GrashofClass::DoubleCrank);
+            assert!(100 * count(class, limited) >= n, "{class:?}: {drawn:?}");
+        }
+    }
+
+    proptest! {
+        // About 7 % of the draws are rejected (geometries that assemble nowhere, neighbours of a
+        // dead centre beyond a loop limit): room for that at any `PROPTEST_CASES`.
+        #![proptest_config(ProptestConfig {
+            max_global_rejects: u32::MAX,
+            ..ProptestConfig::with_cases(256)
+        })]
+
+        /// Random four-bars of every Grashof class ([`random_four_bar`]), at crank angles
+        /// from [`hard_angle`] (half of them within 10^-u rad of a loop limit or at a dead
+        /// centre, u up to 6): the torque from Newton-Euler equals the Lagrangian torque of the
+        /// fixture's dual-number dynamics, to 1e-9 of the size of its parts (as in the models'
+        /// check, `tests/tests/formulations.rs`) plus the dyad's round-off near a toggle
+        /// ([`near_toggle_rel`]). Nothing is excluded but geometries that assemble nowhere
+        /// and the neighbours of a dead centre beyond a loop limit.
+        #[test]
+        fn random_four_bars_lagrange_equals_newton_euler(
+            m in random_four_bar(), pick in hard_pick(),
+            qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            fx in -500.0..500.0f64, fy in -500.0..500.0f64,
+        ) {
+            let Some((q, distance)) = hard_angle(&m, pick) else { return Err(TestCaseError::reject("does not close")) };
+            let f = [fx, fy];
+            let r = ne(&m.mechanism(), q, qd, qdd, f);
+            let t = m.terms(q, qd).unwrap();
+            let lagrange = t.torque(qd, qdd, f);
+            let size = (t.d11 * qdd).abs() + (t.c11 * qd).abs() + t.g.abs()
+                + (t.jacobian[0] * fx).abs() + (t.jacobian[1] * fy).abs();
+            let mu = FourBar::from_model(&m).unwrap().transmission_angle(&m.pose(q).unwrap());
+            let tol = (1e-9 + near_toggle_rel(mu)) * size;
+            prop_assert!((r.torque - lagrange).abs() <= tol,
+                "Newton-Euler {} vs Lagrange {lagrange} at q = {q} ({distance} rad from a loop limit, \
+                 transmission angle {mu} rad) for {m:?}", r.torque);
         }
     }
 

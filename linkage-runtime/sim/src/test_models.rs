@@ -649,3 +649,82 @@ impl FourBarModel {
         Ok([out[0], out[1]])
     }
 }
+
+/// Where a property test puts its input coordinate, drawn from plain numbers (so that any
+/// strategy can make one): `kind` 0 or 1 (half the picks) uniform over where the loop closes;
+/// 2 at `10^-u` inside a loop limit; 3 at a special point (a dead centre): exactly for one
+/// `which` in three, else `10^-u` to one side. `t` in [0, 1), `u` in [0, 6], `which` any.
+#[derive(Clone, Copy, Debug)]
+pub struct HardPick {
+    pub kind: u8,
+    pub t: f64,
+    pub u: f64,
+    pub which: usize,
+}
+
+/// A coordinate from `pick` ([`HardPick`]) and its distance from the nearest loop limit
+/// (infinite without limits). `uniform(t, which)` maps `t` in [0, 1) over the set where the loop
+/// closes; `limits` are the loop limits with the direction (+1 or -1) into that set, `width` at
+/// most the set's extent beyond each limit (a limit's offset is capped at half of it);
+/// `special` the points checked exactly. Without limits or special points, those kinds fall
+/// back to uniform. Distances are wrapped into (-pi, pi] (harmless for a stroke in metres,
+/// shorter than pi).
+pub fn hard_sample(
+    uniform: impl Fn(f64, usize) -> f64,
+    limits: &[(f64, f64)],
+    width: f64,
+    special: &[f64],
+    pick: HardPick,
+) -> (f64, f64) {
+    let HardPick { kind, t, u, which } = pick;
+    let near = 10f64.powf(-u);
+    let x = match kind {
+        2 if !limits.is_empty() => {
+            let (at, into) = limits[which % limits.len()];
+            at + into * near.min(0.5 * width)
+        }
+        3 if !special.is_empty() => {
+            let (k, n) = (which / special.len(), special.len());
+            let at = special[which % n];
+            match k % 3 {
+                0 => at,
+                1 => at + near,
+                _ => at - near,
+            }
+        }
+        _ => uniform(t, which),
+    };
+    let distance = limits
+        .iter()
+        .map(|&(at, _)| crate::wrap_angle(x - at).abs())
+        .fold(f64::INFINITY, f64::min);
+    (x, distance)
+}
+
+/// [`hard_sample`] over a four-bar's [`CrankRange`](crate::CrankRange): a crank angle (rad) and
+/// its distance from the nearest loop limit (rad).
+pub fn hard_crank_angle(
+    range: &crate::CrankRange,
+    dead_centres: &[f64],
+    pick: HardPick,
+) -> (f64, f64) {
+    let uniform = |t: f64, which: usize| {
+        let sign = if which % 2 == 0 { 1.0 } else { -1.0 };
+        range.ground_angle + sign * (range.lo + t * (range.hi - range.lo))
+    };
+    let limits = range.limits();
+    hard_sample(uniform, &limits, range.hi - range.lo, dead_centres, pick)
+}
+
+/// Round-off, relative to its size, of a quantity computed through a dyad whose transmission
+/// angle (between its two bars) is `mu`, beyond what it has away from toggles: the dyad's
+/// height `h = sqrt(h2)` inherits the absolute error `eps L^2` of `h2 = L^2 - along^2`, so `h`
+/// and what is divided by it carry `eps / sin^2(mu)` relative, times what the operations in
+/// between add. Measured on 2e5 random four-bars of every Grashof class (Lagrange from dual
+/// numbers against Newton-Euler, down to 1e-6 rad from loop limits, `sin^2(mu)` down to 1e-8):
+/// at most 550 eps / sin^2(mu); the bound is 1e4 eps / sin^2(mu), 18 times that. Near a loop
+/// limit at distance `delta`, `sin^2(mu) ~ delta`: 2e-6 relative at `delta` = 1e-6 rad, still
+/// far below the O(1) relative error of any wrong term.
+pub fn near_toggle_rel(mu: f64) -> f64 {
+    1e4 * f64::EPSILON / mu.sin().powi(2)
+}
