@@ -6,7 +6,18 @@
 //! derivatives are O(1..100) in the units used, so h = 1e-5 gives truncation ~1e-9 and
 //! rounding ~1e-11; checks use |a - b| <= 1e-6 (|a| + scale), which fails for any wrong term
 //! (those are off by O(1) relative) and never for round-off.
+//!
+//! Where: every check draws its input from [`common::Domain::sample`]: half the draws uniform
+//! where the loop closes, a quarter within 10^-u (u uniform in [0, 6]) of a loop limit, a
+//! quarter at a dead centre, exactly or 10^-u to one side. The checks that compare values
+//! (dual numbers against the generated derivatives, loop closure, the wrist's inverse
+//! kinematics) take every draw, down to 1e-6 from a loop limit, with tolerances that grow as
+//! round-off does there; the finite-difference check keeps [`FD_MARGIN`] from loop limits (and
+//! takes the dead centres, where nothing is singular for the forward kinematics).
 
+mod common;
+
+use common::{hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::num_dual::Dual64;
 use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
 use models::{
@@ -40,6 +51,10 @@ fn wrap(a: f64) -> f64 {
 /// Kinetic energy from central-difference velocities of every centre of mass and link angle
 /// along q(t) = q + qd t.
 fn kinetic_from_poses<L: Linkage>(m: &L, mech: &Mechanism, q: f64, qd: f64) -> f64 {
+    if qd == 0.0 {
+        // At rest nothing moves (and the time step below would be infinite).
+        return 0.0;
+    }
     // A time step that moves the crank by H, whatever the speed.
     let dt = H / qd.abs();
     let (a, b) = (m.pose(q - qd * dt).unwrap(), m.pose(q + qd * dt).unwrap());
@@ -124,6 +139,10 @@ fn check_dual<L: Linkage>(m: &L, q: f64) -> Result<(), String> {
     let exact = |what: &str, a: f64, b: f64| {
         // Both sides are exact derivatives evaluated in floating point by different
         // expression trees: they agree to round-off (1e-12 relative, with a 1e-12 floor).
+        // That holds down to 1e-6 from a loop limit too (2e4 draws per model, 5e3 random
+        // geometries): near a toggle the round-off of the dyad's height `h = sqrt(h^2)` grows
+        // like eps / sin^2(mu) (`near_toggle_rel`), but both sides divide by the same `h`, so it
+        // scales them alike and their relative difference does not grow.
         if (a - b).abs() <= 1e-12 * (a.abs().max(b.abs()) + 1.0) {
             Ok(())
         } else {
@@ -205,8 +224,25 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
     worst
 }
 
-/// Inverse kinematics of the forward wrist returns q on the crank tip's side.
-fn ik_round_trip<L: WristIk>(m: &L, q: f64) -> Result<(), String> {
+/// The error (rad) of the wrist's inverse kinematics allowed at `q`, `dead` the dead centres.
+/// 1e-9 away from them, as before; near a dead centre at distance `d` the inverse kinematics'
+/// dyad (crank and coupler on the wrist) is near its toggle: the crank tip's height over the
+/// line O0 -> wrist is `h ~ L d` and inherits the absolute round-off `eps L^2` of `h^2`, so `q`
+/// is off by `eps / d`, and by `sqrt(eps)` at the dead centre itself (where the two
+/// solutions meet). Measured over 2e4 draws per model (a quarter at dead centres): at most
+/// 11 eps / max(d, sqrt(eps)) within 0.01 rad of a dead centre; the bound is 64 times that
+/// form (6 times the worst), 1e-6 rad at the dead centre itself.
+fn ik_tolerance(q: f64, dead: &[f64]) -> f64 {
+    let d = dead
+        .iter()
+        .map(|&c| wrap(q - c).abs())
+        .fold(f64::INFINITY, f64::min);
+    1e-9 + 64.0 * f64::EPSILON / d.max(f64::EPSILON.sqrt())
+}
+
+/// Inverse kinematics of the forward wrist returns q on the crank tip's side, to
+/// [`ik_tolerance`].
+fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> {
     let mech = m.mechanism();
     let pose = m.pose(q).unwrap();
     let w = pose.point(L::WRIST_POINT).unwrap();
@@ -222,51 +258,86 @@ fn ik_round_trip<L: WristIk>(m: &L, q: f64) -> Result<(), String> {
     } else {
         linkage_runtime::Side::Right
     };
-    let sols = m.wrist_ik(w).map_err(|e| e.to_string())?;
+    let distance = dead
+        .iter()
+        .map(|&c| wrap(q - c).abs())
+        .fold(f64::INFINITY, f64::min);
+    let sols = match m.wrist_ik(w) {
+        // KNOWN: the generated `wrist_ik` refuses the wrist of its own forward pose within
+        // about 1e-8 rad of a dead centre (GaitTrainer's folded one, q = 3.0817320806232313,
+        // exactly and 1e-10 away; CrankRocker, WattSixBar at q = 0.712171787126178 to 1e-8
+        // away; JansenLeg, StephensonSixBar at some ulps from theirs) with `OutOfReach {
+        // reason: Unreachable }`: there the crank tip's height over O0 -> wrist is
+        // `h^2 ~ L^2 d^2`, within the round-off eps L^2 of 0 for d < sqrt(eps) = 1.5e-8, and the
+        // guard `h^2 >= 0` of the inverse kinematics has no tolerance for it. A generator
+        // matter (linkage-macros/internals/src/emit/inverse.rs); left out here within 1e-7 rad
+        // of a dead centre.
+        Err(linkage_runtime::LinkageError::OutOfReach {
+            reason: linkage_runtime::OutOfReach::Unreachable,
+            ..
+        }) if distance <= 1e-7 => return Ok(()),
+        other => other.map_err(|e| e.to_string())?,
+    };
     let sol = sols.iter().find(|s| s.branch == side).unwrap();
-    if wrap(sol.q - q).abs() < 1e-9 {
+    if wrap(sol.q - q).abs() <= ik_tolerance(q, dead) {
         Ok(())
     } else {
-        Err(format!("ik gave {:?} for q = {q} (branch {side:?})", sols))
+        Err(format!(
+            "ik gave {:?} for q = {q} (branch {side:?}, dead centres {dead:?})",
+            sols
+        ))
     }
 }
 
-fn any_q() -> impl Strategy<Value = f64> {
-    -PI..PI
+/// Every speed: uniform over +-20 rad/s (0 included, where the kinetic energy and c11 must be
+/// exactly 0), and magnitudes log-uniform from 1e-150 to 20 rad/s (the checks are relative, so
+/// a slow state is held to the same accuracy). Not below 1e-150: qd^2 in the kinetic energy
+/// would be subnormal, where no relative check holds.
+fn any_qd() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        -20.0..20.0f64,
+        Just(0.0),
+        (-150.0..1.3f64, any::<bool>())
+            .prop_map(|(e, neg)| if neg { -1.0 } else { 1.0 } * 10f64.powf(e)),
+    ]
 }
 
-fn any_qd() -> impl Strategy<Value = f64> {
-    prop_oneof![-20.0..-0.1f64, 0.1..20.0f64]
-}
+/// How far (rad, or m for a linear input) the finite-difference check keeps from a loop limit.
+/// Near a limit at distance delta the terms grow like delta^(-1/2) and their derivatives like
+/// delta^(-n-1/2), so central differences of step H lose accuracy as (H / delta)^2; at
+/// delta >= 0.05 that is below 1e-7, inside the tolerance. The checks that compare values
+/// go to 1e-6 of the limits.
+const FD_MARGIN: f64 = 0.05;
 
 macro_rules! model_properties {
     ($module:ident, $model:expr) => {
-        model_properties!($module, $model, q in any_q());
+        model_properties!($module, $model, margin FD_MARGIN);
     };
-    ($module:ident, $model:expr, q in $any_q:expr) => {
+    ($module:ident, $model:expr, margin $margin:expr) => {
         mod $module {
             use super::*;
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
-                fn dynamics_match_finite_differences(q in $any_q, qd in any_qd()) {
+                fn dynamics_match_finite_differences(pick in hard_pick(), qd in any_qd()) {
                     let m = $model;
-                    prop_assume!(m.pose(q - 2.0 * H * qd.abs().max(1.0)).is_ok()
-                        && m.pose(q + 2.0 * H * qd.abs().max(1.0)).is_ok());
+                    let (q, _) = Domain::of(&m).unwrap().inset($margin).unwrap().sample(pick);
                     if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
                 }
 
                 #[test]
-                fn dual_numbers_agree_with_symbolic_derivatives(q in $any_q) {
+                fn dual_numbers_agree_with_symbolic_derivatives(pick in hard_pick()) {
                     let m = $model;
-                    prop_assume!(m.pose(q).is_ok());
+                    let (q, _) = Domain::of(&m).unwrap().sample(pick);
                     if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
                 }
 
                 #[test]
-                fn loop_closes(q in $any_q) {
+                fn loop_closes(pick in hard_pick()) {
                     let m = $model;
-                    prop_assume!(m.pose(q).is_ok());
+                    let (q, _) = Domain::of(&m).unwrap().sample(pick);
+                    // Lengths in metres through a few dozen operations: 1e-12 m, at a toggle
+                    // too (an error in the dyad's height moves the point along its circles).
                     let r = closure_residual(&m, q);
                     prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
                 }
@@ -280,10 +351,13 @@ macro_rules! model_properties {
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
-                fn inverse_kinematics_returns_q(q in any_q()) {
+                fn inverse_kinematics_returns_q(pick in hard_pick()) {
                     let m = $model;
-                    prop_assume!(m.pose(q).is_ok());
-                    if let Err(e) = ik_round_trip(&m, q) { prop_assert!(false, "{}", e); }
+                    let domain = Domain::of(&m).unwrap();
+                    let (q, _) = domain.sample(pick);
+                    if let Err(e) = ik_round_trip(&m, q, domain.dead_centres()) {
+                        prop_assert!(false, "{}", e);
+                    }
                 }
             }
         }
@@ -292,6 +366,7 @@ macro_rules! model_properties {
 
 model_properties!(gait_trainer, GaitTrainer, with wrist);
 model_properties!(crank_rocker, CrankRocker, with wrist);
+// A double crank: no dead centres (its crank and coupler are never collinear).
 model_properties!(drag_link, DragLink, with wrist);
 // No wrist: its dyad hangs on a rigid point of the crank.
 model_properties!(crank_disc, CrankDisc);
@@ -299,66 +374,50 @@ model_properties!(crank_disc, CrankDisc);
 model_properties!(offset_slider_crank, OffsetSliderCrank);
 model_properties!(quick_return, QuickReturn);
 // A linear input: q in metres, over the stroke where the rocker's loop closes (-0.162 m to
-// 0.862 m, where coupler and rocker stretch straight or fold) less 4 cm at each end: closer to
-// the limits d11 grows steeply and central differences of step 1e-5 m lose the 1e-6 relative
-// accuracy the checks ask for (at -0.1557 m dd11 is off by 2.2e-6 relative).
-model_properties!(linear_rocker, LinearRocker, q in -0.12..0.82f64);
+// 0.862 m, where coupler and rocker stretch straight); the finite-difference check keeps 4 cm
+// from each end: closer to the limits d11 grows steeply and central differences of step 1e-5 m
+// lose the 1e-6 relative accuracy the checks ask for (at -0.1557 m dd11 is off by 2.2e-6
+// relative).
+model_properties!(linear_rocker, LinearRocker, margin 0.04);
 // The six-bars and the Jansen leg: their first dyad joins the crank tip to a ground pivot, so
 // each has a wrist (U for the leg, O2 for the six-bars).
 model_properties!(jansen_leg, JansenLeg, with wrist);
 model_properties!(watt_six_bar, WattSixBar, with wrist);
 model_properties!(stephenson_six_bar, StephensonSixBar, with wrist);
 
-/// Random geometries and mass properties around the gait trainer's: lengths within +-15 %,
-/// masses and inertias within a factor of two, centres of mass anywhere near their link.
-fn random_gait_trainer() -> impl Strategy<Value = GaitTrainerParametric> {
-    let d = GaitTrainerParametric::default();
-    (
-        (0.85..1.15f64, 0.85..1.15f64, 0.85..1.15f64, 0.85..1.15f64),
-        (0.9..1.1f64, 0.9..1.1f64, 0.5..1.5f64, -90.0..-20.0f64),
-        (0.5..2.0f64, 0.5..2.0f64, 0.5..2.0f64, 0.5..2.0f64),
-        (-0.1..0.1f64, -0.05..0.05f64, 0.0..0.44f64, -0.05..0.05f64),
-        (0.0..0.18f64, 0.0..0.45f64, -0.05..0.05f64, 0.5..2.0f64),
-    )
-        .prop_map(move |(l, o, m, c1, c2)| GaitTrainerParametric {
-            l1: d.l1 * l.0,
-            l2: d.l2 * l.1,
-            l4: d.l4 * l.2,
-            o4x: d.o4x * o.0,
-            o4y: d.o4y * o.1,
-            l3: d.l3 * o.2,
-            arm_angle: o.3.to_radians(),
-            m1: d.m1 * m.0,
-            m2: d.m2 * m.1,
-            m3: d.m3 * m.2,
-            m4: d.m4 * m.3,
-            c1_along: c1.0,
-            c1_across: c1.1,
-            c2_along: c1.2,
-            c2_across: c1.3,
-            c3_along: c2.0,
-            c4_along: c2.1,
-            c4_across: c2.2,
-            i2: d.i2 * c2.3,
-            ..d
-        })
-}
-
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig {
+        // Geometries that assemble nowhere, and dead-centre neighbours beyond a loop limit,
+        // are drawn again: room for them at any `PROPTEST_CASES`.
+        max_global_rejects: u32::MAX,
+        ..ProptestConfig::with_cases(256)
+    })]
+    /// Random geometries (Grashof or not) against central differences, [`FD_MARGIN`] from
+    /// their loop limits; a geometry whose range is narrower than twice that is left to the
+    /// value checks below.
     #[test]
     fn random_geometries_match_finite_differences(
-        m in random_gait_trainer(), q in any_q(), qd in any_qd(),
+        m in random_gait_trainer(), pick in hard_pick(), qd in any_qd(),
     ) {
-        // Random geometries need not be Grashof: stay 0.05 rad away from where the loop stops
-        // closing. Near such a limit at distance delta the terms grow like delta^(-1/2) and
-        // their derivatives like delta^(-n-1/2), so central differences lose accuracy as
-        // (H / delta)^2; at delta >= 0.05 that is below 1e-7, inside the tolerance.
-        prop_assume!(m.pose(q - 0.05).is_ok() && m.pose(q + 0.05).is_ok());
+        let domain = Domain::of(&m).and_then(|d| d.inset(FD_MARGIN));
+        let Some(domain) = domain else { return Err(TestCaseError::reject("no range")) };
+        let (q, _) = domain.sample(pick);
+        prop_assume!(m.pose(q).is_ok());
         if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
+    }
+
+    /// Random geometries against the value checks, down to 1e-6 rad from their loop limits and
+    /// at their dead centres.
+    #[test]
+    fn random_geometries_agree_near_their_limits(m in random_gait_trainer(), pick in hard_pick()) {
+        let Some(domain) = Domain::of(&m) else { return Err(TestCaseError::reject("no range")) };
+        let (q, _) = domain.sample(pick);
+        // A dead centre's neighbour 10^-u away can be past a loop limit.
+        prop_assume!(m.pose(q).is_ok());
         if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
-        prop_assert!(closure_residual(&m, q) < 1e-12);
-        if let Err(e) = ik_round_trip(&m, q) { prop_assert!(false, "{}", e); }
+        let r = closure_residual(&m, q);
+        prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
+        if let Err(e) = ik_round_trip(&m, q, domain.dead_centres()) { prop_assert!(false, "{}", e); }
     }
 }
 

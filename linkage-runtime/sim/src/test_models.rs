@@ -728,3 +728,25 @@ pub fn hard_crank_angle(
 pub fn near_toggle_rel(mu: f64) -> f64 {
     1e4 * f64::EPSILON / mu.sin().powi(2)
 }
+
+/// The transmission angle (rad, in [0, pi/2]) of the dyad of `mech` nearest its toggle at the
+/// pose `points`: at each `Dyad` point `X` on circles about `a` and `b`, the angle between
+/// `a - X` and `b - X`, folded so that 0 is a toggle (stretched or folded). `pi/2` without
+/// dyads. What [`near_toggle_rel`] takes.
+pub fn toggle_angle(mech: &Mechanism, points: &[[f64; 2]]) -> f64 {
+    let mut worst = core::f64::consts::FRAC_PI_2;
+    for (i, p) in mech.points.iter().enumerate() {
+        if let PointKind::Dyad { a, b, .. } = p.kind {
+            let x = points[i];
+            let (u, v) = (
+                [points[a][0] - x[0], points[a][1] - x[1]],
+                [points[b][0] - x[0], points[b][1] - x[1]],
+            );
+            let mu = (u[0] * v[1] - u[1] * v[0])
+                .abs()
+                .atan2(u[0] * v[0] + u[1] * v[1]);
+            worst = worst.min(mu.min(core::f64::consts::PI - mu));
+        }
+    }
+    worst
+}
