@@ -20,6 +20,7 @@ mod common;
 use common::{hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::num_dual::Dual64;
 use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
+use linkage_sim::test_models::toggle_angle;
 use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
     OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
@@ -309,6 +310,10 @@ fn any_qd() -> impl Strategy<Value = f64> {
 /// go to 1e-6 of the limits.
 const FD_MARGIN: f64 = 0.05;
 
+/// The smallest transmission angle (rad) of a random geometry's dyad at which the
+/// finite-difference check runs (see `random_geometries_match_finite_differences`).
+const FD_MIN_TOGGLE: f64 = 0.1;
+
 macro_rules! model_properties {
     ($module:ident, $model:expr) => {
         model_properties!($module, $model, margin FD_MARGIN);
@@ -321,7 +326,11 @@ macro_rules! model_properties {
                 #[test]
                 fn dynamics_match_finite_differences(pick in hard_pick(), qd in any_qd()) {
                     let m = $model;
-                    let (q, _) = Domain::of(&m).unwrap().inset($margin).unwrap().sample(pick);
+                    let domain = Domain::of(&m).unwrap().inset($margin).unwrap();
+                    let (q, _) = domain.sample(pick);
+                    // A dead centre's neighbour 10^-u away can be nearer a loop limit than the
+                    // margin (none of the file's crank models has limits).
+                    prop_assume!(domain.contains(q));
                     if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
                 }
 
@@ -392,24 +401,31 @@ proptest! {
         max_global_rejects: u32::MAX,
         ..ProptestConfig::with_cases(256)
     })]
-    /// Random geometries (Grashof or not) against central differences, [`FD_MARGIN`] from
+    /// Random geometries within +-15 % (Grashof or not) against central differences,
+    /// [`FD_MARGIN`] from
     /// their loop limits; a geometry whose range is narrower than twice that is left to the
     /// value checks below.
     #[test]
     fn random_geometries_match_finite_differences(
-        m in random_gait_trainer(), pick in hard_pick(), qd in any_qd(),
+        m in random_gait_trainer(false), pick in hard_pick(), qd in any_qd(),
     ) {
         let domain = Domain::of(&m).and_then(|d| d.inset(FD_MARGIN));
         let Some(domain) = domain else { return Err(TestCaseError::reject("no range")) };
         let (q, _) = domain.sample(pick);
-        prop_assume!(m.pose(q).is_ok());
+        // A dead centre's neighbour 10^-u away can be nearer a loop limit than the margin.
+        prop_assume!(domain.contains(q));
+        // The margin in q is not enough where a geometry's dyad stays near its toggle over a
+        // wide range (a short coupler, a near change point): the differences' error grows like
+        // (H / sin(mu))^2 with the transmission angle mu; draws with mu < FD_MIN_TOGGLE are
+        // left to the value checks below.
+        prop_assume!(toggle_angle(&m.mechanism(), m.pose(q).unwrap().points()) >= FD_MIN_TOGGLE);
         if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
     }
 
     /// Random geometries against the value checks, down to 1e-6 rad from their loop limits and
     /// at their dead centres.
     #[test]
-    fn random_geometries_agree_near_their_limits(m in random_gait_trainer(), pick in hard_pick()) {
+    fn random_geometries_agree_near_their_limits(m in random_gait_trainer(true), pick in hard_pick()) {
         let Some(domain) = Domain::of(&m) else { return Err(TestCaseError::reject("no range")) };
         let (q, _) = domain.sample(pick);
         // A dead centre's neighbour 10^-u away can be past a loop limit.

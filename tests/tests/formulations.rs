@@ -4,9 +4,19 @@
 //! kinematics); the Newton-Euler torque from `linkage_runtime::newton_euler`, which works on the
 //! run-time mechanism description alone (numeric velocity and acceleration analysis, free-body
 //! equations of every link solved with nalgebra). They share no code but the models file.
+//!
+//! Both are exact, so the comparison needs no margin: every model is checked at inputs from
+//! [`common::Domain::sample`] (half uniform, a quarter within 10^-u of a loop limit, u uniform
+//! in [0, 6], a quarter at a dead centre, exactly or 10^-u to one side), with a tolerance that
+//! grows as the round-off of a dyad near its toggle does.
 
-use linkage_runtime::Linkage;
+mod common;
+
+use common::{hard_pick, random_gait_trainer, Domain};
+use linkage_runtime::{Linkage, PoseView};
 use linkage_sim::inverse_dynamics;
+use linkage_sim::test_models::{near_toggle_rel, toggle_angle, HardPick};
+use linkage_sim::{FourBar, GrashofClass};
 use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
     OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
@@ -17,7 +27,9 @@ use std::f64::consts::PI;
 /// Agreement to 1e-9 relative: both are exact formulations evaluated in f64 through a few
 /// hundred operations (round-off ~1e-13 relative) and an SVD solve whose condition number
 /// stays below ~10 for these linkages away from toggles (round-off ~1e-14); 1e-9 leaves four
-/// orders of margin and still catches any modelling error, which is O(1) relative.
+/// orders of margin and still catches any modelling error, which is O(1) relative. Near a
+/// toggle of a dyad (a loop limit) both sides carry the dyad's round-off, which grows there:
+/// [`near_toggle_rel`] of the smallest transmission angle of the pose is added.
 fn agree<L: Linkage>(m: &L, q: f64, qd: f64, qdd: f64, f: [f64; 2]) -> Result<(), String> {
     let lagrange = m.torque(q, qd, qdd, f).map_err(|e| e.to_string())?;
     let ne = inverse_dynamics(&m.mechanism(), q, qd, qdd, f).map_err(|e| e.to_string())?;
@@ -29,108 +41,145 @@ fn agree<L: Linkage>(m: &L, q: f64, qd: f64, qdd: f64, f: [f64; 2]) -> Result<()
         + t.g.abs()
         + (t.jacobian[0] * f[0]).abs()
         + (t.jacobian[1] * f[1]).abs();
-    if (lagrange - ne.torque).abs() <= 1e-9 * scale {
+    let mu = toggle_angle(&m.mechanism(), m.pose(q).unwrap().points());
+    if (lagrange - ne.torque).abs() <= (1e-9 + near_toggle_rel(mu)) * scale {
         Ok(())
     } else {
         Err(format!(
-            "Lagrange {lagrange} vs Newton-Euler {} at q = {q}, qd = {qd}, qdd = {qdd}, F = {f:?}",
+            "Lagrange {lagrange} vs Newton-Euler {} at q = {q}, qd = {qd}, qdd = {qdd}, F = {f:?} (transmission angle {mu} rad)",
             ne.torque
         ))
     }
 }
 
-fn state() -> impl Strategy<Value = (f64, f64, f64, [f64; 2])> {
+/// Speeds (rad/s, 0 included), accelerations (rad/s^2) and footplate forces (N); the input is
+/// drawn from the model's [`Domain`] by a [`HardPick`].
+fn state() -> impl Strategy<Value = (HardPick, f64, f64, [f64; 2])> {
     (
-        -PI..PI,
+        hard_pick(),
         -15.0..15.0f64,
         -200.0..200.0f64,
         (-500.0..500.0f64, -800.0..800.0f64),
     )
-        .prop_map(|(q, qd, qdd, (fx, fy))| (q, qd, qdd, [fx, fy]))
+        .prop_map(|(pick, qd, qdd, (fx, fy))| (pick, qd, qdd, [fx, fy]))
 }
 
-/// A state of the linear rocker, `q` in m inside its stroke (-0.162 m to 0.862 m), `qd` in
-/// m/s, `qdd` in m/s^2.
-fn linear_state() -> impl Strategy<Value = (f64, f64, f64, [f64; 2])> {
-    (
-        -0.15..0.85f64,
-        -2.0..2.0f64,
-        -50.0..50.0f64,
-        (-500.0..500.0f64, -800.0..800.0f64),
-    )
-        .prop_map(|(q, qd, qdd, (fx, fy))| (q, qd, qdd, [fx, fy]))
+/// [`agree`] at the input `pick` draws from the domain of `m` (`Ok` without a check where a
+/// dead centre's neighbour lies past a loop limit). `rate` scales speed and acceleration: 1
+/// for a crank, 1/7.5 for a linear input (q in m: +-2 m/s, +-27 m/s^2).
+fn agree_at<L: Linkage + 'static>(
+    m: &L,
+    (pick, qd, qdd, f): (HardPick, f64, f64, [f64; 2]),
+    rate: f64,
+) -> Result<(), TestCaseError> {
+    let Some(domain) = Domain::of(m) else {
+        return Err(TestCaseError::reject("closes nowhere"));
+    };
+    let (q, _) = domain.sample(pick);
+    if m.pose(q).is_err() {
+        return Err(TestCaseError::reject("past a loop limit"));
+    }
+    agree(m, q, qd * rate, qdd * rate, f).map_err(TestCaseError::fail)
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(ProptestConfig {
+        // Random geometries that assemble nowhere, and neighbours of a dead centre past a loop
+        // limit, are drawn again: room for them at any `PROPTEST_CASES`.
+        max_global_rejects: u32::MAX,
+        ..ProptestConfig::with_cases(256)
+    })]
     #[test]
-    fn offset_slider_crank_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&OffsetSliderCrank, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn offset_slider_crank_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&OffsetSliderCrank, s, 1.0)?;
     }
 
     #[test]
-    fn quick_return_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&QuickReturn, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn quick_return_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&QuickReturn, s, 1.0)?;
     }
 
     #[test]
-    fn linear_rocker_lagrange_equals_newton_euler((q, qd, qdd, f) in linear_state()) {
-        if let Err(e) = agree(&LinearRocker, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn linear_rocker_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&LinearRocker, s, 1.0 / 7.5)?;
     }
 
     #[test]
-    fn gait_trainer_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&GaitTrainer, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn gait_trainer_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&GaitTrainer, s, 1.0)?;
     }
 
     #[test]
-    fn crank_rocker_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&CrankRocker, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn crank_rocker_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&CrankRocker, s, 1.0)?;
     }
 
     #[test]
-    fn drag_link_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&DragLink, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn drag_link_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&DragLink, s, 1.0)?;
     }
 
     #[test]
-    fn crank_disc_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&CrankDisc, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn crank_disc_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&CrankDisc, s, 1.0)?;
     }
 
     #[test]
-    fn jansen_leg_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&JansenLeg, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn jansen_leg_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&JansenLeg, s, 1.0)?;
     }
 
     #[test]
-    fn watt_six_bar_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&WattSixBar, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn watt_six_bar_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&WattSixBar, s, 1.0)?;
     }
 
     #[test]
-    fn stephenson_six_bar_lagrange_equals_newton_euler((q, qd, qdd, f) in state()) {
-        if let Err(e) = agree(&StephensonSixBar, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn stephenson_six_bar_lagrange_equals_newton_euler(s in state()) {
+        agree_at(&StephensonSixBar, s, 1.0)?;
     }
 
+    /// Random geometries and mass properties ([`random_gait_trainer`]: crank-rockers, double
+    /// rockers and triple rockers), down to 1e-6 rad from their loop limits and at their dead
+    /// centres.
     #[test]
-    fn random_geometries_lagrange_equals_newton_euler(
-        (q, qd, qdd, f) in state(),
-        scale in (0.9..1.1f64, 0.9..1.1f64, 0.5..2.0f64, -0.05..0.05f64, 0.0..0.4f64),
-    ) {
-        let d = GaitTrainerParametric::default();
-        let m = GaitTrainerParametric {
-            l1: d.l1 * scale.0,
-            l2: d.l2 * scale.1,
-            m2: d.m2 * scale.2,
-            c2_across: scale.3,
-            c2_along: scale.4,
-            c4_across: -scale.3,
-            ..d
-        };
-        prop_assume!(m.pose(q).is_ok());
-        if let Err(e) = agree(&m, q, qd, qdd, f) { prop_assert!(false, "{}", e); }
+    fn random_geometries_lagrange_equals_newton_euler(m in random_gait_trainer(true), s in state()) {
+        agree_at(&m, s, 1.0)?;
     }
+}
+
+/// [`random_gait_trainer`] draws Grashof crank-rockers, double rockers and non-Grashof triple
+/// rockers (each in at least 2 % of 2000 draws), and most of them have loop limits.
+#[test]
+fn random_geometries_include_rockers() {
+    use proptest::strategy::ValueTree;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let n = 2000;
+    let classes: Vec<(GrashofClass, bool)> = (0..n)
+        .map(|_| {
+            let m = random_gait_trainer(true)
+                .new_tree(&mut runner)
+                .unwrap()
+                .current();
+            let fb = FourBar::from_model(&m).unwrap();
+            let limited = fb.crank_range().is_some_and(|r| !r.limits().is_empty());
+            (fb.grashof().class, limited)
+        })
+        .collect();
+    let count = |c: (GrashofClass, bool)| classes.iter().filter(|&&k| k == c).count();
+    for c in [
+        (GrashofClass::CrankRocker, false),
+        (GrashofClass::DoubleRocker, true),
+        (GrashofClass::NonGrashof, true),
+    ] {
+        assert!(
+            50 * count(c) >= n,
+            "{c:?}: {} of {n} in {classes:?}",
+            count(c)
+        );
+    }
+    let limited = classes.iter().filter(|c| c.1).count();
+    assert!(2 * limited >= n, "{limited} of {n} with loop limits");
 }
 
 /// Integrates the free linkage (tau = 0, F = 0) with classical RK4, written here so that the

@@ -89,21 +89,33 @@ impl Domain {
             }
             Closes::Stroke(lo, hi) => Closes::Stroke(lo + margin, hi - margin),
         };
-        let inside = |q: f64| match closes {
+        let nonempty = match closes {
+            Closes::Crank(r) => r.lo <= r.hi,
+            Closes::Stroke(lo, hi) => lo <= hi,
+        };
+        let mut inset = Domain {
+            closes,
+            dead: Vec::new(),
+        };
+        inset.dead = self
+            .dead
+            .iter()
+            .copied()
+            .filter(|&q| inset.contains(q))
+            .collect();
+        nonempty.then_some(inset)
+    }
+
+    /// Whether `q` lies in the domain (for [`Domain::inset`]'s, farther than its margin from
+    /// every loop limit).
+    pub fn contains(&self, q: f64) -> bool {
+        match self.closes {
             Closes::Crank(r) => {
                 let phi = linkage_sim::wrap_angle(q - r.ground_angle).abs();
                 r.lo <= phi && phi <= r.hi
             }
             Closes::Stroke(lo, hi) => lo <= q && q <= hi,
-        };
-        let nonempty = match closes {
-            Closes::Crank(r) => r.lo <= r.hi,
-            Closes::Stroke(lo, hi) => lo <= hi,
-        };
-        nonempty.then(|| Domain {
-            dead: self.dead.iter().copied().filter(|&q| inside(q)).collect(),
-            closes,
-        })
+        }
     }
 
     /// The input at `pick` ([`HardPick`]) and its distance from the nearest loop limit
@@ -170,16 +182,25 @@ fn stroke(mech: &Mechanism) -> (f64, f64) {
     (along - half, along + half)
 }
 
-/// Random geometries and mass properties around the gait trainer's: crank, coupler and rocker
-/// 0.5 to 1.5 times the gait trainer's and the rocker pivot 0.8 to 1.2 times (Grashof
-/// crank-rockers, double rockers and non-Grashof triple rockers, whose cranks stop at loop
-/// limits), the footplate arm 0.5 to 1.5 times at -90 to -20 deg, masses and inertias within a
-/// factor of two, centres of mass anywhere near their link.
-pub fn random_gait_trainer() -> impl Strategy<Value = GaitTrainerParametric> {
+/// Random geometries and mass properties around the gait trainer's. `wide`: crank 0.5 to 2,
+/// coupler 0.3 to 1.5, rocker 0.5 to 1.5 times the gait trainer's and the rocker pivot 0.8 to
+/// 1.2 times (Grashof crank-rockers, double rockers and non-Grashof triple rockers, whose
+/// cranks stop at loop limits); else crank, coupler, rocker and pivot within +-15 % (mostly
+/// crank-rockers, some triple rockers), where central differences keep their accuracy (with
+/// a short coupler on a long crank the coupler swings so fast that the differences of dd11
+/// lose the 1e-6 relative accuracy of the checks: 6e-6 seen). The footplate arm 0.5 to 1.5
+/// times at -90 to -20 deg, masses and inertias within a factor of two, centres of mass
+/// anywhere near their link.
+pub fn random_gait_trainer(wide: bool) -> impl Strategy<Value = GaitTrainerParametric> {
     let d = GaitTrainerParametric::default();
+    let (crank, coupler, rocker, pivot) = if wide {
+        (0.5..2.0f64, 0.3..1.5f64, 0.5..1.5f64, 0.8..1.2f64)
+    } else {
+        (0.85..1.15, 0.85..1.15, 0.85..1.15, 0.85..1.15)
+    };
     (
-        (0.5..1.5f64, 0.5..1.5f64, 0.5..1.5f64),
-        (0.8..1.2f64, 0.8..1.2f64, 0.5..1.5f64, -90.0..-20.0f64),
+        (crank, coupler, rocker),
+        (pivot.clone(), pivot, 0.5..1.5f64, -90.0..-20.0f64),
         (0.5..2.0f64, 0.5..2.0f64, 0.5..2.0f64, 0.5..2.0f64),
         (-0.1..0.1f64, -0.05..0.05f64, 0.0..0.44f64, -0.05..0.05f64),
         (0.0..0.18f64, 0.0..0.45f64, -0.05..0.05f64, 0.5..2.0f64),
