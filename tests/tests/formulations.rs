@@ -18,11 +18,10 @@ use linkage_sim::inverse_dynamics;
 use linkage_sim::test_models::{near_toggle_rel, toggle_angle, HardPick};
 use linkage_sim::{FourBar, GrashofClass};
 use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
+    CrankDisc, CrankRocker, DragLink, GaitTrainer, JansenLeg, LinearRocker, OffsetSliderCrank,
+    QuickReturn, StephensonSixBar, WattSixBar,
 };
 use proptest::prelude::*;
-use std::f64::consts::PI;
 
 /// Agreement to 1e-9 relative: both are exact formulations evaluated in f64 through a few
 /// hundred operations (round-off ~1e-13 relative) and an SVD solve whose condition number

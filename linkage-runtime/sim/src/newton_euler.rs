@@ -455,8 +455,8 @@ mod tests {
     use super::*;
     use crate::chain::{solve, LinkState, PointState};
     use crate::test_models::{
-        gait_trainer, hard_crank_angle, linear_rocker, near_toggle_rel, offset_slider_crank,
-        pendulum, quick_return, toggle_four_bar, FourBarModel, HardPick,
+        gait_trainer, hard_crank_angle, hard_pick, linear_rocker, near_toggle_rel,
+        offset_slider_crank, pendulum, quick_return, toggle_four_bar, FourBarModel, HardPick,
     };
     use crate::{DeadCentreKind, FourBar, GrashofClass, LinkDef, MassElement, Model};
     use proptest::prelude::*;
@@ -976,12 +976,6 @@ mod tests {
                 o4: [g * dir.cos(), g * dir.sin()],
                 arm,
             })
-    }
-
-    /// A [`HardPick`]: half uniform, a quarter near a loop limit, a quarter at a dead centre.
-    fn hard_pick() -> impl Strategy<Value = HardPick> {
-        (0..4u8, 0.0..1.0f64, 0.0..=6.0f64, any::<usize>())
-            .prop_map(|(kind, t, u, which)| HardPick { kind, t, u, which })
     }
 
     /// A crank angle of `m` from `pick` where its loop closes, with its distance from the

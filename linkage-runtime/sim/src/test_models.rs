@@ -662,6 +662,19 @@ pub struct HardPick {
     pub which: usize,
 }
 
+/// A [`HardPick`] strategy: half the draws uniform where the loop closes, a quarter within
+/// `10^-u` of a loop limit (u uniform in [0, 6]), a quarter at a dead centre (a third of
+/// those exactly).
+pub fn hard_pick() -> impl proptest::strategy::Strategy<Value = HardPick> {
+    use proptest::prelude::*;
+    (0..4u8, 0.0..1.0f64, 0.0..=6.0f64, any::<usize>()).prop_map(|(kind, t, u, which)| HardPick {
+        kind,
+        t,
+        u,
+        which,
+    })
+}
+
 /// A coordinate from `pick` ([`HardPick`]) and its distance from the nearest loop limit
 /// (infinite without limits). `uniform(t, which)` maps `t` in [0, 1) over the set where the loop
 /// closes; `limits` are the loop limits with the direction (+1 or -1) into that set, `width` at
@@ -709,7 +722,7 @@ pub fn hard_crank_angle(
     pick: HardPick,
 ) -> (f64, f64) {
     let uniform = |t: f64, which: usize| {
-        let sign = if which % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if which.is_multiple_of(2) { 1.0 } else { -1.0 };
         range.ground_angle + sign * (range.lo + t * (range.hi - range.lo))
     };
     let limits = range.limits();

@@ -2,23 +2,16 @@
 //! the parametric gait trainer, and where each model's input closes the loop (its loop limits
 //! and dead centres), sampled so that the hard cases come up on purpose.
 
+// Each test file that includes this module uses part of it.
+#![allow(dead_code)]
+
 use linkage_runtime::{Mechanism, PointKind};
+pub use linkage_sim::test_models::hard_pick;
 use linkage_sim::test_models::{hard_crank_angle, hard_sample, HardPick};
 use linkage_sim::{CrankRange, DeadCentreKind, FourBar, Input, Model};
 use models::GaitTrainerParametric;
 use proptest::prelude::*;
 use std::f64::consts::PI;
-
-/// A [`HardPick`]: half the draws uniform where the loop closes, a quarter within `10^-u` of a
-/// loop limit (u uniform in [0, 6]), a quarter at a dead centre (a third of those exactly).
-pub fn hard_pick() -> impl Strategy<Value = HardPick> {
-    (0..4u8, 0.0..1.0f64, 0.0..=6.0f64, any::<usize>()).prop_map(|(kind, t, u, which)| HardPick {
-        kind,
-        t,
-        u,
-        which,
-    })
-}
 
 /// Where a model's input closes the loop.
 #[derive(Clone, Copy, Debug)]
