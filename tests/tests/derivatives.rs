@@ -321,12 +321,19 @@ macro_rules! model_properties {
     ($module:ident, $model:expr, margin $margin:expr) => {
         mod $module {
             use super::*;
+
+            /// The model's domain, found once.
+            pub(super) fn domain() -> &'static Domain {
+                static DOMAIN: std::sync::OnceLock<Domain> = std::sync::OnceLock::new();
+                DOMAIN.get_or_init(|| Domain::of(&$model).unwrap())
+            }
+
             proptest! {
                 #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
                 fn dynamics_match_finite_differences(pick in hard_pick(), qd in any_qd()) {
                     let m = $model;
-                    let domain = Domain::of(&m).unwrap().inset($margin).unwrap();
+                    let domain = domain().inset($margin).unwrap();
                     let (q, _) = domain.sample(pick);
                     // A dead centre's neighbour 10^-u away can be nearer a loop limit than the
                     // margin (none of the file's crank models has limits).
@@ -337,14 +344,14 @@ macro_rules! model_properties {
                 #[test]
                 fn dual_numbers_agree_with_symbolic_derivatives(pick in hard_pick()) {
                     let m = $model;
-                    let (q, _) = Domain::of(&m).unwrap().sample(pick);
+                    let (q, _) = domain().sample(pick);
                     if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
                 }
 
                 #[test]
                 fn loop_closes(pick in hard_pick()) {
                     let m = $model;
-                    let (q, _) = Domain::of(&m).unwrap().sample(pick);
+                    let (q, _) = domain().sample(pick);
                     // Lengths in metres through a few dozen operations: 1e-12 m, at a toggle
                     // too (an error in the dyad's height moves the point along its circles).
                     let r = closure_residual(&m, q);
@@ -362,9 +369,9 @@ macro_rules! model_properties {
                 #[test]
                 fn inverse_kinematics_returns_q(pick in hard_pick()) {
                     let m = $model;
-                    let domain = Domain::of(&m).unwrap();
-                    let (q, _) = domain.sample(pick);
-                    if let Err(e) = ik_round_trip(&m, q, domain.dead_centres()) {
+                    let (q, _) = kinematics_and_dynamics::domain().sample(pick);
+                    let dead = kinematics_and_dynamics::domain().dead_centres();
+                    if let Err(e) = ik_round_trip(&m, q, dead) {
                         prop_assert!(false, "{}", e);
                     }
                 }
@@ -434,6 +441,74 @@ proptest! {
         let r = closure_residual(&m, q);
         prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
         if let Err(e) = ik_round_trip(&m, q, domain.dead_centres()) { prop_assert!(false, "{}", e); }
+    }
+}
+
+/// The bisection that finds the dead centres of the models without a four-bar view
+/// (`common::toggles`) finds, for the four-bars, their closed-form dead centres, to 1e-12 rad;
+/// and two for each model without one.
+#[test]
+fn dead_centres_by_bisection_are_the_closed_form_ones() {
+    let four_bars: [&dyn linkage_sim::Model; 3] = [&GaitTrainer, &CrankRocker, &WattSixBar];
+    for m in four_bars {
+        let fb = linkage_sim::FourBar::from_model(m).unwrap();
+        let found = common::toggles(m);
+        assert_eq!(found.len(), 2, "{}: {found:?}", m.name());
+        for kind in [
+            linkage_sim::DeadCentreKind::Extended,
+            linkage_sim::DeadCentreKind::Folded,
+        ] {
+            let (q, _) = fb.dead_centre(kind).unwrap();
+            let near = found
+                .iter()
+                .map(|&f| wrap(f - q).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                near < 1e-12,
+                "{}: {kind:?} at {q}, bisection {found:?}",
+                m.name()
+            );
+        }
+    }
+    // In closed form. The offset slider-crank (crank r = 0.1 m, rod l = 0.35 m, rail y = e =
+    // 0.03 m): the pin C on the rail at l + r from O, the crank towards it, and at l - r, the
+    // crank away from it. The quick return (crank r = 0.1 m, slot pivot d = 0.25 m below O):
+    // the slot tangent to the crank circle, q = -pi/2 +- acos(r / d). The crank disc (pin P at
+    // 0.12 m and 40 deg ahead of the crank, coupler 0.35 m, rocker 0.3 m about D = (0.4, 0)):
+    // C at 0.35 +- 0.12 m from O on the rocker's circle (above the line O -> D, the model's
+    // branch), the pin P towards it (+) or away from it (-), the crank 40 deg behind P.
+    let (r, l, e) = (0.1f64, 0.35f64, 0.03f64);
+    let slider = [
+        e.atan2(((l + r).powi(2) - e * e).sqrt()),
+        (-e).atan2(-((l - r).powi(2) - e * e).sqrt()),
+    ];
+    let quick = [
+        -PI / 2.0 + (0.1f64 / 0.25).acos(),
+        -PI / 2.0 - (0.1f64 / 0.25).acos(),
+    ];
+    let disc = [1.0, -1.0].map(|sign: f64| {
+        let (oc, d, rocker) = (0.35 + sign * 0.12, 0.4f64, 0.3f64);
+        let along = (oc * oc + d * d - rocker * rocker) / (2.0 * d);
+        let c = [along, (oc * oc - along * along).sqrt()];
+        let towards = c[1].atan2(c[0]);
+        let p = if sign > 0.0 { towards } else { towards + PI };
+        wrap(p - 40f64.to_radians())
+    });
+    let others: [(&dyn linkage_sim::Model, [f64; 2]); 3] = [
+        (&CrankDisc, disc),
+        (&OffsetSliderCrank, slider),
+        (&QuickReturn, quick),
+    ];
+    for (m, want) in others {
+        let found = common::toggles(m);
+        assert_eq!(found.len(), 2, "{}: {found:?}", m.name());
+        for q in want {
+            let near = found
+                .iter()
+                .map(|&f| wrap(f - q).abs())
+                .fold(f64::INFINITY, f64::min);
+            assert!(near < 1e-12, "{}: {q} vs bisection {found:?}", m.name());
+        }
     }
 }
 

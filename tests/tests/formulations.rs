@@ -22,6 +22,7 @@ use models::{
     QuickReturn, StephensonSixBar, WattSixBar,
 };
 use proptest::prelude::*;
+use std::sync::Mutex;
 
 /// Agreement to 1e-9 relative: both are exact formulations evaluated in f64 through a few
 /// hundred operations (round-off ~1e-13 relative) and an SVD solve whose condition number
@@ -63,17 +64,27 @@ fn state() -> impl Strategy<Value = (HardPick, f64, f64, [f64; 2])> {
         .prop_map(|(pick, qd, qdd, (fx, fy))| (pick, qd, qdd, [fx, fy]))
 }
 
-/// [`agree`] at the input `pick` draws from the domain of `m` (`Ok` without a check where a
-/// dead centre's neighbour lies past a loop limit). `rate` scales speed and acceleration: 1
-/// for a crank, 1/7.5 for a linear input (q in m: +-2 m/s, +-27 m/s^2).
-fn agree_at<L: Linkage + 'static>(
+/// The domain of a model of the file (by name: not for random geometries), found once.
+fn domain_of(m: &dyn linkage_sim::Model) -> &'static Domain {
+    static CACHE: Mutex<Vec<(&str, &Domain)>> = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap();
+    if let Some(&(_, d)) = cache.iter().find(|(name, _)| *name == m.name()) {
+        return d;
+    }
+    let d: &'static Domain = Box::leak(Box::new(Domain::of(m).unwrap()));
+    cache.push((m.name(), d));
+    d
+}
+
+/// [`agree`] at the input `pick` draws from `domain` (rejected where a dead centre's neighbour
+/// lies past a loop limit). `rate` scales speed and acceleration: 1 for a crank, 1/7.5 for a
+/// linear input (q in m: +-2 m/s, +-27 m/s^2).
+fn agree_at<L: Linkage>(
     m: &L,
+    domain: &Domain,
     (pick, qd, qdd, f): (HardPick, f64, f64, [f64; 2]),
     rate: f64,
 ) -> Result<(), TestCaseError> {
-    let Some(domain) = Domain::of(m) else {
-        return Err(TestCaseError::reject("closes nowhere"));
-    };
     let (q, _) = domain.sample(pick);
     if m.pose(q).is_err() {
         return Err(TestCaseError::reject("past a loop limit"));
@@ -90,52 +101,52 @@ proptest! {
     })]
     #[test]
     fn offset_slider_crank_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&OffsetSliderCrank, s, 1.0)?;
+        agree_at(&OffsetSliderCrank, domain_of(&OffsetSliderCrank), s, 1.0)?;
     }
 
     #[test]
     fn quick_return_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&QuickReturn, s, 1.0)?;
+        agree_at(&QuickReturn, domain_of(&QuickReturn), s, 1.0)?;
     }
 
     #[test]
     fn linear_rocker_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&LinearRocker, s, 1.0 / 7.5)?;
+        agree_at(&LinearRocker, domain_of(&LinearRocker), s, 1.0 / 7.5)?;
     }
 
     #[test]
     fn gait_trainer_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&GaitTrainer, s, 1.0)?;
+        agree_at(&GaitTrainer, domain_of(&GaitTrainer), s, 1.0)?;
     }
 
     #[test]
     fn crank_rocker_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&CrankRocker, s, 1.0)?;
+        agree_at(&CrankRocker, domain_of(&CrankRocker), s, 1.0)?;
     }
 
     #[test]
     fn drag_link_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&DragLink, s, 1.0)?;
+        agree_at(&DragLink, domain_of(&DragLink), s, 1.0)?;
     }
 
     #[test]
     fn crank_disc_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&CrankDisc, s, 1.0)?;
+        agree_at(&CrankDisc, domain_of(&CrankDisc), s, 1.0)?;
     }
 
     #[test]
     fn jansen_leg_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&JansenLeg, s, 1.0)?;
+        agree_at(&JansenLeg, domain_of(&JansenLeg), s, 1.0)?;
     }
 
     #[test]
     fn watt_six_bar_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&WattSixBar, s, 1.0)?;
+        agree_at(&WattSixBar, domain_of(&WattSixBar), s, 1.0)?;
     }
 
     #[test]
     fn stephenson_six_bar_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&StephensonSixBar, s, 1.0)?;
+        agree_at(&StephensonSixBar, domain_of(&StephensonSixBar), s, 1.0)?;
     }
 
     /// Random geometries and mass properties ([`random_gait_trainer`]: crank-rockers, double
@@ -143,7 +154,8 @@ proptest! {
     /// centres.
     #[test]
     fn random_geometries_lagrange_equals_newton_euler(m in random_gait_trainer(true), s in state()) {
-        agree_at(&m, s, 1.0)?;
+        let Some(domain) = Domain::of(&m) else { return Err(TestCaseError::reject("closes nowhere")) };
+        agree_at(&m, &domain, s, 1.0)?;
     }
 }
 

@@ -34,10 +34,10 @@ pub struct Domain {
 
 impl Domain {
     /// The domain of `m`, or `None` where its loop closes nowhere. Dead centres come from the
-    /// four-bar view ([`FourBar::dead_centre`]); models without one get none: `CrankDisc`,
-    /// `OffsetSliderCrank` and `QuickReturn` have no wrist whose inverse kinematics would
-    /// toggle there, and their forward kinematics are smooth there (the uniform draws cover
-    /// those angles like any other).
+    /// four-bar view in closed form ([`FourBar::dead_centre`]: the wrist dyad's); a crank model
+    /// without one gets [`toggles`] by bisection. Not included: the toggles of a four-bar
+    /// model's other dyads on its crank (the Jansen leg's `L`), which its forward kinematics
+    /// pass smoothly like any other angle.
     pub fn of(m: &dyn Model) -> Option<Domain> {
         if m.input() == Input::Prismatic {
             let (lo, hi) = stroke(&m.mechanism());
@@ -53,7 +53,7 @@ impl Domain {
                     lo: 0.0,
                     hi: PI,
                 }),
-                dead: Vec::new(),
+                dead: toggles(m),
             });
         };
         let dead = [DeadCentreKind::Extended, DeadCentreKind::Folded]
@@ -125,6 +125,64 @@ impl Domain {
             ),
         }
     }
+}
+
+/// The dead centres of a crank model, by bisection on its pose down to adjacent floats: the
+/// crank angles where a point `X` hung on a point `c` that turns with the crank (its tip, or a
+/// rigid point of it) toggles: for a dyad or a slider, `c - O0` and `X - c` collinear (the
+/// coupler in line with the crank); for a slot through `c` about the pivot `D`, the slot
+/// tangent to the circle of `c` (`(c - O0) . (c - D) = 0`, the rocker at its extreme). Sign
+/// changes on a 720-point grid over the turn.
+pub fn toggles(m: &dyn Model) -> Vec<f64> {
+    let mech = m.mechanism();
+    let crank = &mech.links[mech.crank_link()];
+    let on_crank = |i: usize| crank.points.contains(&i);
+    let o0 = crank.points[0];
+    let mut out = Vec::new();
+    for (x, p) in mech.points.iter().enumerate() {
+        let toggle: Option<(usize, Option<usize>)> = match p.kind {
+            PointKind::Dyad { a, .. } if on_crank(a) => Some((a, None)),
+            PointKind::Dyad { b, .. } if on_crank(b) => Some((b, None)),
+            PointKind::Slider { centre, .. } if on_crank(centre) => Some((centre, None)),
+            PointKind::Slot { pivot, through, .. } if on_crank(through) => {
+                Some((through, Some(pivot)))
+            }
+            _ => None,
+        };
+        let Some((c, slot_pivot)) = toggle else {
+            continue;
+        };
+        let f = |q: f64| {
+            let pts = m.pose(q).unwrap().points;
+            let (o, c, x) = (pts[o0], pts[c], pts[x]);
+            let r = [c[0] - o[0], c[1] - o[1]];
+            match slot_pivot {
+                None => r[0] * (x[1] - c[1]) - r[1] * (x[0] - c[0]),
+                Some(d) => r[0] * (c[0] - pts[d][0]) + r[1] * (c[1] - pts[d][1]),
+            }
+        };
+        let n = 720;
+        for i in 0..n {
+            let step = 2.0 * PI / n as f64;
+            let (mut a, mut b) = (-PI + step * i as f64, -PI + step * (i + 1) as f64);
+            if f(a).signum() == f(b).signum() {
+                continue;
+            }
+            loop {
+                let mid = 0.5 * (a + b);
+                if mid == a || mid == b {
+                    break;
+                }
+                if f(mid).signum() == f(a).signum() {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            out.push(if f(a).abs() <= f(b).abs() { a } else { b });
+        }
+    }
+    out
 }
 
 /// The stroke of a linear input (m) in closed form: the ram `R = G + q (cos a, sin a)` carries
