@@ -507,8 +507,9 @@ fn slot(d: PointState, b: PointState, distance: f64) -> Result<PointState, &'sta
 mod tests {
     use super::*;
     use crate::test_models::{
-        gait_trainer, gait_trainer_with, linear_rocker, offset_slider_crank, quick_return,
-        toggle_four_bar, FourBarModel, ARM_ANGLE_DEG, CRANK, SLIDER_COUPLER, SLIDER_OFFSET,
+        gait_trainer, gait_trainer_with, hard_four_bar_angle, hard_pick, linear_rocker,
+        offset_slider_crank, quick_return, random_four_bar, toggle_four_bar, FourBarModel,
+        ARM_ANGLE_DEG, CRANK, SLIDER_COUPLER, SLIDER_OFFSET,
     };
     use crate::wrap_angle;
     use proptest::prelude::*;
@@ -725,6 +726,56 @@ mod tests {
                 .starts_with("the loop cannot close at q = 1 m: at point C"),
             "{e}"
         );
+    }
+
+    proptest! {
+        // About 7 % of the draws are rejected (geometries that assemble nowhere, neighbours of a
+        // dead centre beyond a loop limit): room for that at any `PROPTEST_CASES`.
+        #![proptest_config(ProptestConfig {
+            max_global_rejects: u32::MAX,
+            ..ProptestConfig::with_cases(256)
+        })]
+
+        /// Random four-bars of every Grashof class, half the crank angles within 10^-u rad
+        /// (u up to 6) of a loop limit or at a dead centre: every pair of points on a link
+        /// keeps its distance (1e-12 m), and moves as a rigid body does, `r . dv = 0` and
+        /// `r . da + |dv|^2 = 0` (`r`, `dv`, `da` the pair's relative position, velocity and
+        /// acceleration), to 1e-12 of the size of the terms (from the points' own rates). These are the equations the chain
+        /// solves, so their residuals stay at round-off even where the rates themselves
+        /// grow without bound near a toggle. Nothing excluded but geometries that assemble
+        /// nowhere and a dead centre's neighbours past a loop limit.
+        #[test]
+        fn random_four_bars_move_rigidly_near_their_limits(
+            m in random_four_bar(), pick in hard_pick(),
+            qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+        ) {
+            let Some((q, _)) = hard_four_bar_angle(&m, pick) else {
+                return Err(TestCaseError::reject("does not close"));
+            };
+            let mech = crate::Model::mechanism(&m);
+            let s = solve(&mech, q, qd, qdd).unwrap();
+            for link in &mech.links {
+                for i in 0..link.points.len() {
+                    for j in 0..i {
+                        let (a, b) = (s.points[link.points[i]], s.points[link.points[j]]);
+                        let (r, dv, da) = (sub(a.pos, b.pos), sub(a.vel, b.vel), sub(a.acc, b.acc));
+                        let local = sub(link.local[i], link.local[j]);
+                        let len = dot(local, local).sqrt();
+                        prop_assert!((dot(r, r).sqrt() - len).abs() < 1e-12, "{m:?} at q = {q}");
+                        // The sizes: of the points' own rates, whose difference cancels.
+                        let norm = |v: [f64; 2]| dot(v, v).sqrt();
+                        let speed = norm(a.vel) + norm(b.vel);
+                        let v = dot(r, dv);
+                        prop_assert!(v.abs() <= 1e-12 * len * speed,
+                            "r.dv = {v} on {} at q = {q}: {m:?}", link.name);
+                        let acc = dot(r, da) + dot(dv, dv);
+                        let size = len * (norm(a.acc) + norm(b.acc)) + speed * speed;
+                        prop_assert!(acc.abs() <= 1e-12 * size,
+                            "r.da + |dv|^2 = {acc} of {size} on {} at q = {q}: {m:?}", link.name);
+                    }
+                }
+            }
+        }
     }
 
     proptest! {

@@ -455,10 +455,10 @@ mod tests {
     use super::*;
     use crate::chain::{solve, LinkState, PointState};
     use crate::test_models::{
-        gait_trainer, hard_crank_angle, hard_pick, linear_rocker, near_toggle_rel,
-        offset_slider_crank, pendulum, quick_return, toggle_four_bar, FourBarModel, HardPick,
+        gait_trainer, hard_four_bar_angle, hard_pick, linear_rocker, near_toggle_rel,
+        offset_slider_crank, pendulum, quick_return, random_four_bar, toggle_four_bar,
     };
-    use crate::{DeadCentreKind, FourBar, GrashofClass, LinkDef, MassElement, Model};
+    use crate::{FourBar, GrashofClass, LinkDef, MassElement, Model};
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -961,45 +961,6 @@ mod tests {
         }
     }
 
-    /// Random four-bars of every Grashof class: crank, coupler and rocker 0.1 to 1 m, the
-    /// rocker pivot 0.1 to 1 m from the crank axis in any direction, any footplate arm.
-    fn random_four_bar() -> impl Strategy<Value = FourBarModel> {
-        (
-            (0.1..1.0f64, 0.1..1.0f64, 0.1..1.0f64),
-            (0.1..1.0f64, -PI..PI, 0.05..0.4f64, -PI..PI),
-        )
-            .prop_map(|((l1, l2, l4), (g, dir, l3, arm))| FourBarModel {
-                l1,
-                l2,
-                l3,
-                l4,
-                o4: [g * dir.cos(), g * dir.sin()],
-                arm,
-            })
-    }
-
-    /// A crank angle of `m` from `pick` where its loop closes, with its distance from the
-    /// nearest loop limit (rad); `None` where `m` assembles nowhere or a dead centre's
-    /// neighbour does not close.
-    fn hard_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64)> {
-        let fb = FourBar::from_model(m).unwrap();
-        let range = fb.crank_range()?;
-        let dead: Vec<f64> = [DeadCentreKind::Extended, DeadCentreKind::Folded]
-            .into_iter()
-            .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
-            .collect();
-        let (q, distance) = hard_crank_angle(&range, &dead, pick);
-        // The uniform and near-limit picks lie inside the closed-form range: the model must
-        // close there (this checks `crank_range`); a dead centre's neighbour 10^-u away may
-        // be past a limit.
-        let closes = solve(&m.mechanism(), q, 0.0, 0.0).is_ok();
-        assert!(
-            closes || pick.kind == 3,
-            "{m:?} does not close at q = {q} ({pick:?}, {distance} rad from a limit)"
-        );
-        closes.then_some((q, distance))
-    }
-
     /// The geometries of [`random_four_bar`] include every Grashof class and in particular the
     /// non-Grashof triple rockers and the double rockers, whose cranks stop at loop limits.
     #[test]
@@ -1039,7 +1000,7 @@ mod tests {
         })]
 
         /// Random four-bars of every Grashof class ([`random_four_bar`]), at crank angles
-        /// from [`hard_angle`] (half of them within 10^-u rad of a loop limit or at a dead
+        /// from [`hard_four_bar_angle`] (half of them within 10^-u rad of a loop limit or at a dead
         /// centre, u up to 6): the torque from Newton-Euler equals the Lagrangian torque of the
         /// fixture's dual-number dynamics, to 1e-9 of the size of its parts (as in the models'
         /// check, `tests/tests/formulations.rs`) plus the dyad's round-off near a toggle
@@ -1051,7 +1012,7 @@ mod tests {
             qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
             fx in -500.0..500.0f64, fy in -500.0..500.0f64,
         ) {
-            let Some((q, distance)) = hard_angle(&m, pick) else { return Err(TestCaseError::reject("does not close")) };
+            let Some((q, distance)) = hard_four_bar_angle(&m, pick) else { return Err(TestCaseError::reject("does not close")) };
             let f = [fx, fy];
             let r = ne(&m.mechanism(), q, qd, qdd, f);
             let t = m.terms(q, qd).unwrap();

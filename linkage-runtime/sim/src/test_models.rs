@@ -763,3 +763,51 @@ pub fn toggle_angle(mech: &Mechanism, points: &[[f64; 2]]) -> f64 {
     }
     worst
 }
+
+/// Random four-bars of every Grashof class: crank, coupler and rocker 0.1 to 1 m, the
+/// rocker pivot 0.1 to 1 m from the crank axis in any direction, any footplate arm.
+pub fn random_four_bar() -> impl proptest::strategy::Strategy<Value = FourBarModel> {
+    use proptest::prelude::*;
+    (
+        (0.1..1.0f64, 0.1..1.0f64, 0.1..1.0f64),
+        (
+            0.1..1.0f64,
+            -core::f64::consts::PI..core::f64::consts::PI,
+            0.05..0.4f64,
+            -core::f64::consts::PI..core::f64::consts::PI,
+        ),
+    )
+        .prop_map(|((l1, l2, l4), (g, dir, l3, arm))| FourBarModel {
+            l1,
+            l2,
+            l3,
+            l4,
+            o4: [g * dir.cos(), g * dir.sin()],
+            arm,
+        })
+}
+
+/// A crank angle of `m` from `pick` where its loop closes, with its distance from the
+/// nearest loop limit (rad); `None` where `m` assembles nowhere or a dead centre's
+/// neighbour does not close.
+pub fn hard_four_bar_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64)> {
+    let fb = crate::FourBar::from_model(m).unwrap();
+    let range = fb.crank_range()?;
+    let dead: Vec<f64> = [
+        crate::DeadCentreKind::Extended,
+        crate::DeadCentreKind::Folded,
+    ]
+    .into_iter()
+    .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
+    .collect();
+    let (q, distance) = hard_crank_angle(&range, &dead, pick);
+    // The uniform and near-limit picks lie inside the closed-form range: the model must
+    // close there (this checks `crank_range`); a dead centre's neighbour 10^-u away may
+    // be past a limit.
+    let closes = crate::chain::solve(&m.mechanism(), q, 0.0, 0.0).is_ok();
+    assert!(
+        closes || pick.kind == 3,
+        "{m:?} does not close at q = {q} ({pick:?}, {distance} rad from a limit)"
+    );
+    closes.then_some((q, distance))
+}
