@@ -20,7 +20,6 @@ mod common;
 use common::{hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::num_dual::Dual64;
 use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
-use linkage_sim::test_models::toggle_angle;
 use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
     OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
@@ -225,19 +224,22 @@ fn closure_residual<L: Linkage>(m: &L, q: f64) -> f64 {
     worst
 }
 
-/// The error (rad) of the wrist's inverse kinematics allowed at `q`, `dead` the dead centres.
-/// 1e-9 away from them, as before; near a dead centre at distance `d` the inverse kinematics'
+/// The distance (rad) from `q` to the nearest of `dead` (infinite if none).
+fn distance_to(q: f64, dead: &[f64]) -> f64 {
+    dead.iter()
+        .map(|&c| wrap(q - c).abs())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The error (rad) of the wrist's inverse kinematics allowed at `d` from the nearest dead
+/// centre. 1e-9 away from them, as before; near a dead centre at distance `d` the inverse kinematics'
 /// dyad (crank and coupler on the wrist) is near its toggle: the crank tip's height over the
 /// line O0 -> wrist is `h ~ L d` and inherits the absolute round-off `eps L^2` of `h^2`, so `q`
 /// is off by `eps / d`, and by `sqrt(eps)` at the dead centre itself (where the two
 /// solutions meet). Measured over 2e4 draws per model (a quarter at dead centres): at most
 /// 11 eps / max(d, sqrt(eps)) within 0.01 rad of a dead centre; the bound is 64 times that
 /// form (6 times the worst), 1e-6 rad at the dead centre itself.
-fn ik_tolerance(q: f64, dead: &[f64]) -> f64 {
-    let d = dead
-        .iter()
-        .map(|&c| wrap(q - c).abs())
-        .fold(f64::INFINITY, f64::min);
+fn ik_tolerance(d: f64) -> f64 {
     1e-9 + 64.0 * f64::EPSILON / d.max(f64::EPSILON.sqrt())
 }
 
@@ -259,10 +261,7 @@ fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> 
     } else {
         linkage_runtime::Side::Right
     };
-    let distance = dead
-        .iter()
-        .map(|&c| wrap(q - c).abs())
-        .fold(f64::INFINITY, f64::min);
+    let distance = distance_to(q, dead);
     let sols = match m.wrist_ik(w) {
         // KNOWN: the generated `wrist_ik` refuses the wrist of its own forward pose within
         // about 1e-8 rad of a dead centre (GaitTrainer's folded one, q = 3.0817320806232313,
@@ -280,7 +279,7 @@ fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> 
         other => other.map_err(|e| e.to_string())?,
     };
     let sol = sols.iter().find(|s| s.branch == side).unwrap();
-    if wrap(sol.q - q).abs() <= ik_tolerance(q, dead) {
+    if wrap(sol.q - q).abs() <= ik_tolerance(distance) {
         Ok(())
     } else {
         Err(format!(
@@ -309,10 +308,6 @@ fn any_qd() -> impl Strategy<Value = f64> {
 /// delta >= 0.05 that is below 1e-7, inside the tolerance. The checks that compare values
 /// go to 1e-6 of the limits.
 const FD_MARGIN: f64 = 0.05;
-
-/// The smallest transmission angle (rad) of a random geometry's dyad at which the
-/// finite-difference check runs (see `random_geometries_match_finite_differences`).
-const FD_MIN_TOGGLE: f64 = 0.1;
 
 macro_rules! model_properties {
     ($module:ident, $model:expr) => {
@@ -409,9 +404,9 @@ proptest! {
         ..ProptestConfig::with_cases(256)
     })]
     /// Random geometries within +-15 % (Grashof or not) against central differences,
-    /// [`FD_MARGIN`] from
-    /// their loop limits; a geometry whose range is narrower than twice that is left to the
-    /// value checks below.
+    /// [`FD_MARGIN`] from their loop limits; a geometry whose range is narrower than twice
+    /// that is left to the value checks below, and so are the wide geometries (see
+    /// [`random_gait_trainer`]).
     #[test]
     fn random_geometries_match_finite_differences(
         m in random_gait_trainer(false), pick in hard_pick(), qd in any_qd(),
@@ -421,16 +416,11 @@ proptest! {
         let (q, _) = domain.sample(pick);
         // A dead centre's neighbour 10^-u away can be nearer a loop limit than the margin.
         prop_assume!(domain.contains(q));
-        // The margin in q is not enough where a geometry's dyad stays near its toggle over a
-        // wide range (a short coupler, a near change point): the differences' error grows like
-        // (H / sin(mu))^2 with the transmission angle mu; draws with mu < FD_MIN_TOGGLE are
-        // left to the value checks below.
-        prop_assume!(toggle_angle(&m.mechanism(), m.pose(q).unwrap().points()) >= FD_MIN_TOGGLE);
         if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
     }
 
-    /// Random geometries against the value checks, down to 1e-6 rad from their loop limits and
-    /// at their dead centres.
+    /// Wide random geometries (crank-rockers, double and triple rockers) against the value
+    /// checks, down to 1e-6 rad from their loop limits and at their dead centres.
     #[test]
     fn random_geometries_agree_near_their_limits(m in random_gait_trainer(true), pick in hard_pick()) {
         let Some(domain) = Domain::of(&m) else { return Err(TestCaseError::reject("no range")) };
