@@ -455,8 +455,9 @@ mod tests {
     use super::*;
     use crate::chain::{solve, LinkState, PointState};
     use crate::test_models::{
-        gait_trainer, hard_four_bar_angle, hard_pick, linear_rocker, near_toggle_rel,
-        offset_slider_crank, pendulum, quick_return, random_four_bar, toggle_four_bar,
+        gait_trainer, hard_four_bar_angle, hard_pick, hard_sample, linear_rocker, linear_stroke,
+        near_toggle_rel, offset_slider_crank, pendulum, quick_return, random_four_bar,
+        toggle_four_bar, FourBarModel, HardPick,
     };
     use crate::{FourBar, GrashofClass, LinkDef, MassElement, Model};
     use proptest::prelude::*;
@@ -750,6 +751,11 @@ mod tests {
     /// The gait trainer and the prismatic fixtures, each with an input state drawn from `t` in
     /// [0, 1) over a range where it closes away from its toggles (rates scaled down by 5 for
     /// the linear input, in m/s and m/s^2).
+    /// Fixture `which` (the gait trainer, the slider-crank, the quick return, the linear
+    /// rocker) at `t` in [0, 1) over its range, with `qd`, `qdd` scaled by 0.2 for the linear
+    /// input (m/s). The linear rocker's range keeps 6 cm and more from its stroke's ends
+    /// (-0.162 m, 0.862 m) for the finite differences of the checks that use this; the
+    /// balance of the whole takes [`hard_fixture_state`] instead.
     fn fixture_state(which: usize, t: f64, qd: f64, qdd: f64) -> (Mechanism, f64, f64, f64) {
         let (m, lo, hi) = match which {
             0 => (gait_trainer(), -PI, PI),
@@ -763,6 +769,33 @@ mod tests {
             1.0
         };
         (m, lo + t * (hi - lo), k * qd, k * qdd)
+    }
+
+    /// [`fixture_state`] with the input from `pick`: the gait trainer's crank angle by
+    /// [`hard_four_bar_angle`] (its dead centres), the linear rocker's ram down to 1e-6 m from
+    /// its stroke's ends ([`linear_stroke`]); the slider-crank and the quick return uniform
+    /// over the turn (they have no loop limits; this module finds no dead centres for them).
+    fn hard_fixture_state(
+        which: usize,
+        pick: HardPick,
+        qd: f64,
+        qdd: f64,
+    ) -> (Mechanism, f64, f64, f64) {
+        let (m, _, qd, qdd) = fixture_state(which, 0.0, qd, qdd);
+        let q = match which {
+            0 => {
+                hard_four_bar_angle(&FourBarModel::default(), pick)
+                    .expect("the gait trainer closes everywhere")
+                    .0
+            }
+            3 => {
+                let (lo, hi) = linear_stroke(&m);
+                let limits = [(lo, 1.0), (hi, -1.0)];
+                hard_sample(|t, _| lo + t * (hi - lo), &limits, hi - lo, &[], pick).0
+            }
+            _ => fixture_state(which, pick.t, 0.0, 0.0).1,
+        };
+        (m, q, qd, qdd)
     }
 
     /// A linear input's ram with the coupler and rocker massless and no load: the motor's
@@ -1080,13 +1113,16 @@ mod tests {
         /// signs of the joints between links: internal pins and prismatic joints must cancel):
         /// ground pins + ground prismatic joints (force and moment) + gravity + F + the motor's
         /// effort balance sum m a_c, and moments about the origin balance
-        /// sum (I alpha + c x m a_c).
+        /// sum (I alpha + c x m a_c). At inputs from [`hard_fixture_state`], down to 1e-6 m
+        /// from the linear rocker's loop limits and at the gait trainer's dead centres: these
+        /// are the equations Newton-Euler solves, so their residual stays at 1e-9 of the size
+        /// of the terms there too (2e4 draws), however large the pin forces grow.
         #[test]
         fn ground_reactions_balance_the_whole(
-            which in 0..4usize, t in 0.0..1.0f64, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            which in 0..4usize, pick in hard_pick(), qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
             fx in -500.0..500.0f64, fy in -500.0..500.0f64,
         ) {
-            let (m, q, qd, qdd) = fixture_state(which, t, qd, qdd);
+            let (m, q, qd, qdd) = hard_fixture_state(which, pick, qd, qdd);
             let s = solve(&m, q, qd, qdd).unwrap();
             let r = inverse_dynamics_at(&m, &s, [fx, fy]).unwrap();
             let (mut fsum, mut msum) = ([fx, fy], 0.0);

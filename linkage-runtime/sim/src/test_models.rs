@@ -811,3 +811,51 @@ pub fn hard_four_bar_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64
     );
     closes.then_some((q, distance))
 }
+
+/// The stroke of a linear input (m) in closed form: the ram `R = G + q (cos a, sin a)` carries
+/// a dyad on a ground point `D`, whose loop closes while `|R - D| <= la + lb`. Panics unless the
+/// dyad cannot fold on the rail (the distance from `D` to the rail exceeds `|la - lb|`), so that
+/// the stroke's ends are its only loop limits: true of `LinearRocker`.
+pub fn linear_stroke(mech: &Mechanism) -> (f64, f64) {
+    let ground = |i: usize| match mech.points[i].kind {
+        PointKind::Ground { at } => Some(at),
+        _ => None,
+    };
+    let (ram, pivot, angle) = mech
+        .points
+        .iter()
+        .enumerate()
+        .find_map(|(i, p)| match p.kind {
+            PointKind::Linear { pivot, angle } => Some((i, pivot, angle)),
+            _ => None,
+        })
+        .expect("a linear input");
+    let (d, la, lb) = mech
+        .points
+        .iter()
+        .find_map(|p| match p.kind {
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                ..
+            } if a == ram => Some((ground(b)?, length_a, length_b)),
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                ..
+            } if b == ram => Some((ground(a)?, length_a, length_b)),
+            _ => None,
+        })
+        .expect("a dyad on the ram and a ground point");
+    let g = ground(pivot).expect("the rail through a ground point");
+    let r = [d[0] - g[0], d[1] - g[1]];
+    let along = r[0] * angle.cos() + r[1] * angle.sin();
+    let off2 = r[0] * r[0] + r[1] * r[1] - along * along;
+    assert!(off2 > (la - lb) * (la - lb), "the dyad folds on the rail");
+    let half = ((la + lb) * (la + lb) - off2).sqrt();
+    (along - half, along + half)
+}

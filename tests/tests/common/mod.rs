@@ -5,9 +5,9 @@
 // Each test file that includes this module uses part of it.
 #![allow(dead_code)]
 
-use linkage_runtime::{Mechanism, PointKind};
+use linkage_runtime::PointKind;
 pub use linkage_sim::test_models::hard_pick;
-use linkage_sim::test_models::{hard_crank_angle, hard_sample, HardPick};
+use linkage_sim::test_models::{hard_crank_angle, hard_sample, linear_stroke, HardPick};
 use linkage_sim::{CrankRange, DeadCentreKind, FourBar, Input, Model};
 use models::GaitTrainerParametric;
 use proptest::prelude::*;
@@ -40,7 +40,7 @@ impl Domain {
     /// pass smoothly like any other angle.
     pub fn of(m: &dyn Model) -> Option<Domain> {
         if m.input() == Input::Prismatic {
-            let (lo, hi) = stroke(&m.mechanism());
+            let (lo, hi) = linear_stroke(&m.mechanism());
             return Some(Domain {
                 closes: Closes::Stroke(lo, hi),
                 dead: Vec::new(),
@@ -183,54 +183,6 @@ pub fn toggles(m: &dyn Model) -> Vec<f64> {
         }
     }
     out
-}
-
-/// The stroke of a linear input (m) in closed form: the ram `R = G + q (cos a, sin a)` carries
-/// a dyad on a ground point `D`, whose loop closes while `|R - D| <= la + lb`. Panics unless the
-/// dyad cannot fold on the rail (the distance from `D` to the rail exceeds `|la - lb|`), so that
-/// the stroke's ends are its only loop limits: true of `LinearRocker`.
-fn stroke(mech: &Mechanism) -> (f64, f64) {
-    let ground = |i: usize| match mech.points[i].kind {
-        PointKind::Ground { at } => Some(at),
-        _ => None,
-    };
-    let (ram, pivot, angle) = mech
-        .points
-        .iter()
-        .enumerate()
-        .find_map(|(i, p)| match p.kind {
-            PointKind::Linear { pivot, angle } => Some((i, pivot, angle)),
-            _ => None,
-        })
-        .expect("a linear input");
-    let (d, la, lb) = mech
-        .points
-        .iter()
-        .find_map(|p| match p.kind {
-            PointKind::Dyad {
-                a,
-                length_a,
-                b,
-                length_b,
-                ..
-            } if a == ram => Some((ground(b)?, length_a, length_b)),
-            PointKind::Dyad {
-                a,
-                length_a,
-                b,
-                length_b,
-                ..
-            } if b == ram => Some((ground(a)?, length_a, length_b)),
-            _ => None,
-        })
-        .expect("a dyad on the ram and a ground point");
-    let g = ground(pivot).expect("the rail through a ground point");
-    let r = [d[0] - g[0], d[1] - g[1]];
-    let along = r[0] * angle.cos() + r[1] * angle.sin();
-    let off2 = r[0] * r[0] + r[1] * r[1] - along * along;
-    assert!(off2 > (la - lb) * (la - lb), "the dyad folds on the rail");
-    let half = ((la + lb) * (la + lb) - off2).sqrt();
-    (along - half, along + half)
 }
 
 /// Random geometries and mass properties around the gait trainer's. `wide`: crank 0.5 to 2,
