@@ -9,6 +9,11 @@
 //!   prismatic construction (a slider on a fixed rail, a block in a slot, a linear input).
 //! - [`Pendulum`] and [`FourBarModel`]: the same two machines as [`Model`]s, with closed-form
 //!   (pendulum) or dual-number (four-bar) dynamics terms.
+//! - For property tests that reach the hard cases: [`HardPick`] / [`hard_pick`] and
+//!   [`hard_sample`], [`hard_crank_angle`], [`hard_four_bar_angle`] (inputs near loop limits and
+//!   at dead centres), [`random_four_bar`] (every Grashof class), [`linear_stroke`],
+//!   [`four_bar_dead_centres`], and the round-off allowance near a toggle ([`toggle_angle`],
+//!   [`near_toggle_rel`]).
 
 use crate::trajectory::datan2;
 use crate::{
@@ -793,14 +798,7 @@ pub fn random_four_bar() -> impl proptest::strategy::Strategy<Value = FourBarMod
 pub fn hard_four_bar_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64)> {
     let fb = crate::FourBar::from_model(m).unwrap();
     let range = fb.crank_range()?;
-    let dead: Vec<f64> = [
-        crate::DeadCentreKind::Extended,
-        crate::DeadCentreKind::Folded,
-    ]
-    .into_iter()
-    .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
-    .collect();
-    let (q, distance) = hard_crank_angle(&range, &dead, pick);
+    let (q, distance) = hard_crank_angle(&range, &four_bar_dead_centres(&fb), pick);
     // The uniform and near-limit picks lie inside the closed-form range: the model must
     // close there (this checks `crank_range`); a dead centre's neighbour 10^-u away may
     // be past a limit.
@@ -858,4 +856,16 @@ pub fn linear_stroke(mech: &Mechanism) -> (f64, f64) {
     assert!(off2 > (la - lb) * (la - lb), "the dyad folds on the rail");
     let half = ((la + lb) * (la + lb) - off2).sqrt();
     (along - half, along + half)
+}
+
+/// The dead centres of a four-bar that exist ([`FourBar::dead_centre`](crate::FourBar::dead_centre)
+/// of each kind), rad.
+pub fn four_bar_dead_centres(fb: &crate::FourBar) -> Vec<f64> {
+    [
+        crate::DeadCentreKind::Extended,
+        crate::DeadCentreKind::Folded,
+    ]
+    .into_iter()
+    .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
+    .collect()
 }

@@ -7,8 +7,10 @@
 
 use linkage_runtime::PointKind;
 pub use linkage_sim::test_models::hard_pick;
-use linkage_sim::test_models::{hard_crank_angle, hard_sample, linear_stroke, HardPick};
-use linkage_sim::{CrankRange, DeadCentreKind, FourBar, Input, Model};
+use linkage_sim::test_models::{
+    four_bar_dead_centres, hard_crank_angle, hard_sample, linear_stroke, HardPick,
+};
+use linkage_sim::{CrankRange, FourBar, Input, Model};
 use models::GaitTrainerParametric;
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -56,13 +58,9 @@ impl Domain {
                 dead: toggles(m),
             });
         };
-        let dead = [DeadCentreKind::Extended, DeadCentreKind::Folded]
-            .into_iter()
-            .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
-            .collect();
         Some(Domain {
             closes: Closes::Crank(fb.crank_range()?),
-            dead,
+            dead: four_bar_dead_centres(&fb),
         })
     }
 
