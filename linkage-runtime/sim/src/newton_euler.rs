@@ -455,9 +455,11 @@ mod tests {
     use super::*;
     use crate::chain::{solve, LinkState, PointState};
     use crate::test_models::{
-        gait_trainer, linear_rocker, offset_slider_crank, pendulum, quick_return, toggle_four_bar,
+        gait_trainer, hard_four_bar_angle, hard_pick, hard_sample, linear_rocker, linear_stroke,
+        near_toggle_rel, offset_slider_crank, pendulum, quick_return, random_four_bar,
+        toggle_four_bar, FourBarModel, HardPick,
     };
-    use crate::{LinkDef, MassElement};
+    use crate::{FourBar, GrashofClass, LinkDef, MassElement, Model};
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -749,6 +751,11 @@ mod tests {
     /// The gait trainer and the prismatic fixtures, each with an input state drawn from `t` in
     /// [0, 1) over a range where it closes away from its toggles (rates scaled down by 5 for
     /// the linear input, in m/s and m/s^2).
+    /// Fixture `which` (the gait trainer, the slider-crank, the quick return, the linear
+    /// rocker) at `t` in [0, 1) over its range, with `qd`, `qdd` scaled by 0.2 for the linear
+    /// input (m/s). The linear rocker's range keeps 6 cm and more from its stroke's ends
+    /// (-0.162 m, 0.862 m) for the finite differences of the checks that use this; the
+    /// balance of the whole takes [`hard_fixture_state`] instead.
     fn fixture_state(which: usize, t: f64, qd: f64, qdd: f64) -> (Mechanism, f64, f64, f64) {
         let (m, lo, hi) = match which {
             0 => (gait_trainer(), -PI, PI),
@@ -762,6 +769,33 @@ mod tests {
             1.0
         };
         (m, lo + t * (hi - lo), k * qd, k * qdd)
+    }
+
+    /// [`fixture_state`] with the input from `pick`: the gait trainer's crank angle by
+    /// [`hard_four_bar_angle`] (its dead centres), the linear rocker's ram down to 1e-6 m from
+    /// its stroke's ends ([`linear_stroke`]); the slider-crank and the quick return uniform
+    /// over the turn (they have no loop limits; this module finds no dead centres for them).
+    fn hard_fixture_state(
+        which: usize,
+        pick: HardPick,
+        qd: f64,
+        qdd: f64,
+    ) -> (Mechanism, f64, f64, f64) {
+        let (m, _, qd, qdd) = fixture_state(which, 0.0, qd, qdd);
+        let q = match which {
+            0 => {
+                hard_four_bar_angle(&FourBarModel::default(), pick)
+                    .expect("the gait trainer closes everywhere")
+                    .0
+            }
+            3 => {
+                let (lo, hi) = linear_stroke(&m);
+                let limits = [(lo, 1.0), (hi, -1.0)];
+                hard_sample(|t, _| lo + t * (hi - lo), &limits, hi - lo, &[], pick).0
+            }
+            _ => fixture_state(which, pick.t, 0.0, 0.0).1,
+        };
+        (m, q, qd, qdd)
     }
 
     /// A linear input's ram with the coupler and rocker massless and no load: the motor's
@@ -960,6 +994,72 @@ mod tests {
         }
     }
 
+    /// The geometries of [`random_four_bar`] include every Grashof class and in particular the
+    /// non-Grashof triple rockers and the double rockers, whose cranks stop at loop limits.
+    #[test]
+    fn random_four_bars_cover_every_grashof_class() {
+        use proptest::strategy::ValueTree;
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let n = 2000;
+        let drawn: Vec<(GrashofClass, bool)> = (0..n)
+            .map(|_| {
+                let m = random_four_bar().new_tree(&mut runner).unwrap().current();
+                let fb = FourBar::from_model(&m).unwrap();
+                let limited = fb.crank_range().is_some_and(|r| !r.limits().is_empty());
+                (fb.grashof().class, limited)
+            })
+            .collect();
+        let count = |class, limited| drawn.iter().filter(|&&d| d == (class, limited)).count();
+        // Each class in at least 1 % of the draws, those whose crank cannot turn fully (triple
+        // rockers, double rockers, rocker-cranks) with loop limits.
+        for class in [
+            GrashofClass::CrankRocker,
+            GrashofClass::DoubleCrank,
+            GrashofClass::DoubleRocker,
+            GrashofClass::RockerCrank,
+            GrashofClass::NonGrashof,
+        ] {
+            let limited = !matches!(class, GrashofClass::CrankRocker | GrashofClass::DoubleCrank);
+            assert!(100 * count(class, limited) >= n, "{class:?}: {drawn:?}");
+        }
+    }
+
+    proptest! {
+        // About 7 % of the draws are rejected (geometries that assemble nowhere, neighbours of a
+        // dead centre beyond a loop limit): room for that at any `PROPTEST_CASES`.
+        #![proptest_config(ProptestConfig {
+            max_global_rejects: u32::MAX,
+            ..ProptestConfig::with_cases(256)
+        })]
+
+        /// Random four-bars of every Grashof class ([`random_four_bar`]), at crank angles
+        /// from [`hard_four_bar_angle`] (half of them within 10^-u rad of a loop limit or at a dead
+        /// centre, u up to 6): the torque from Newton-Euler equals the Lagrangian torque of the
+        /// fixture's dual-number dynamics, to 1e-9 of the size of its parts (as in the models'
+        /// check, `tests/tests/formulations.rs`) plus the dyad's round-off near a toggle
+        /// ([`near_toggle_rel`]). Nothing is excluded but geometries that assemble nowhere
+        /// and the neighbours of a dead centre beyond a loop limit.
+        #[test]
+        fn random_four_bars_lagrange_equals_newton_euler(
+            m in random_four_bar(), pick in hard_pick(),
+            qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            fx in -500.0..500.0f64, fy in -500.0..500.0f64,
+        ) {
+            let Some((q, distance)) = hard_four_bar_angle(&m, pick) else { return Err(TestCaseError::reject("does not close")) };
+            let f = [fx, fy];
+            let r = ne(&m.mechanism(), q, qd, qdd, f);
+            let t = m.terms(q, qd).unwrap();
+            let lagrange = t.torque(qd, qdd, f);
+            let size = (t.d11 * qdd).abs() + (t.c11 * qd).abs() + t.g.abs()
+                + (t.jacobian[0] * fx).abs() + (t.jacobian[1] * fy).abs();
+            let mu = FourBar::from_model(&m).unwrap().transmission_angle(&m.pose(q).unwrap());
+            let tol = (1e-9 + near_toggle_rel(mu)) * size;
+            prop_assert!((r.torque - lagrange).abs() <= tol,
+                "Newton-Euler {} vs Lagrange {lagrange} at q = {q} ({distance} rad from a loop limit, \
+                 transmission angle {mu} rad) for {m:?}", r.torque);
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -1013,13 +1113,16 @@ mod tests {
         /// signs of the joints between links: internal pins and prismatic joints must cancel):
         /// ground pins + ground prismatic joints (force and moment) + gravity + F + the motor's
         /// effort balance sum m a_c, and moments about the origin balance
-        /// sum (I alpha + c x m a_c).
+        /// sum (I alpha + c x m a_c). At inputs from [`hard_fixture_state`], down to 1e-6 m
+        /// from the linear rocker's loop limits and at the gait trainer's dead centres: these
+        /// are the equations Newton-Euler solves, so their residual stays at 1e-9 of the size
+        /// of the terms there too (2e4 draws), however large the pin forces grow.
         #[test]
         fn ground_reactions_balance_the_whole(
-            which in 0..4usize, t in 0.0..1.0f64, qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
+            which in 0..4usize, pick in hard_pick(), qd in -10.0..10.0f64, qdd in -50.0..50.0f64,
             fx in -500.0..500.0f64, fy in -500.0..500.0f64,
         ) {
-            let (m, q, qd, qdd) = fixture_state(which, t, qd, qdd);
+            let (m, q, qd, qdd) = hard_fixture_state(which, pick, qd, qdd);
             let s = solve(&m, q, qd, qdd).unwrap();
             let r = inverse_dynamics_at(&m, &s, [fx, fy]).unwrap();
             let (mut fsum, mut msum) = ([fx, fy], 0.0);

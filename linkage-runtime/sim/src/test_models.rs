@@ -9,6 +9,11 @@
 //!   prismatic construction (a slider on a fixed rail, a block in a slot, a linear input).
 //! - [`Pendulum`] and [`FourBarModel`]: the same two machines as [`Model`]s, with closed-form
 //!   (pendulum) or dual-number (four-bar) dynamics terms.
+//! - For property tests that reach the hard cases: [`HardPick`] / [`hard_pick`] and
+//!   [`hard_sample`], [`hard_crank_angle`], [`hard_four_bar_angle`] (inputs near loop limits and
+//!   at dead centres), [`random_four_bar`] (every Grashof class), [`linear_stroke`],
+//!   [`four_bar_dead_centres`], and the round-off allowance near a toggle ([`toggle_angle`],
+//!   [`near_toggle_rel`]).
 
 use crate::trajectory::datan2;
 use crate::{
@@ -648,4 +653,219 @@ impl FourBarModel {
         }
         Ok([out[0], out[1]])
     }
+}
+
+/// Where a property test puts its input coordinate, drawn from plain numbers (so that any
+/// strategy can make one): `kind` 0 or 1 (half the picks) uniform over where the loop closes;
+/// 2 at `10^-u` inside a loop limit; 3 at a special point (a dead centre): exactly for one
+/// `which` in three, else `10^-u` to one side. `t` in [0, 1), `u` in [0, 6], `which` any.
+#[derive(Clone, Copy, Debug)]
+pub struct HardPick {
+    pub kind: u8,
+    pub t: f64,
+    pub u: f64,
+    pub which: usize,
+}
+
+/// A [`HardPick`] strategy: half the draws uniform where the loop closes, a quarter within
+/// `10^-u` of a loop limit (u uniform in [0, 6]), a quarter at a dead centre (a third of
+/// those exactly).
+pub fn hard_pick() -> impl proptest::strategy::Strategy<Value = HardPick> {
+    use proptest::prelude::*;
+    (0..4u8, 0.0..1.0f64, 0.0..=6.0f64, any::<usize>()).prop_map(|(kind, t, u, which)| HardPick {
+        kind,
+        t,
+        u,
+        which,
+    })
+}
+
+/// A coordinate from `pick` ([`HardPick`]) and its distance from the nearest loop limit
+/// (infinite without limits). `uniform(t, which)` maps `t` in [0, 1) over the set where the loop
+/// closes; `limits` are the loop limits with the direction (+1 or -1) into that set, `width` at
+/// most the set's extent beyond each limit (a limit's offset is capped at half of it);
+/// `special` the points checked exactly. Without limits or special points, those kinds fall
+/// back to uniform. Distances are wrapped into (-pi, pi] (harmless for a stroke in metres,
+/// shorter than pi).
+pub fn hard_sample(
+    uniform: impl Fn(f64, usize) -> f64,
+    limits: &[(f64, f64)],
+    width: f64,
+    special: &[f64],
+    pick: HardPick,
+) -> (f64, f64) {
+    let HardPick { kind, t, u, which } = pick;
+    let near = 10f64.powf(-u);
+    let x = match kind {
+        2 if !limits.is_empty() => {
+            let (at, into) = limits[which % limits.len()];
+            at + into * near.min(0.5 * width)
+        }
+        3 if !special.is_empty() => {
+            let (k, n) = (which / special.len(), special.len());
+            let at = special[which % n];
+            match k % 3 {
+                0 => at,
+                1 => at + near,
+                _ => at - near,
+            }
+        }
+        _ => uniform(t, which),
+    };
+    let distance = limits
+        .iter()
+        .map(|&(at, _)| crate::wrap_angle(x - at).abs())
+        .fold(f64::INFINITY, f64::min);
+    (x, distance)
+}
+
+/// [`hard_sample`] over a four-bar's [`CrankRange`](crate::CrankRange): a crank angle (rad) and
+/// its distance from the nearest loop limit (rad).
+pub fn hard_crank_angle(
+    range: &crate::CrankRange,
+    dead_centres: &[f64],
+    pick: HardPick,
+) -> (f64, f64) {
+    let uniform = |t: f64, which: usize| {
+        let sign = if which.is_multiple_of(2) { 1.0 } else { -1.0 };
+        range.ground_angle + sign * (range.lo + t * (range.hi - range.lo))
+    };
+    let limits = range.limits();
+    hard_sample(uniform, &limits, range.hi - range.lo, dead_centres, pick)
+}
+
+/// Round-off, relative to its size, of a quantity computed through a dyad whose transmission
+/// angle (between its two bars) is `mu`, beyond what it has away from toggles: the dyad's
+/// height `h = sqrt(h2)` inherits the absolute error `eps L^2` of `h2 = L^2 - along^2`, so `h`
+/// and what is divided by it carry `eps / sin^2(mu)` relative, times what the operations in
+/// between add. Measured on 2e5 random four-bars of every Grashof class (Lagrange from dual
+/// numbers against Newton-Euler, down to 1e-6 rad from loop limits, `sin^2(mu)` down to 1e-8):
+/// at most 550 eps / sin^2(mu); the bound is 1e4 eps / sin^2(mu), 18 times that. Near a loop
+/// limit at distance `delta`, `sin^2(mu) ~ delta`: 2e-6 relative at `delta` = 1e-6 rad, still
+/// far below the O(1) relative error of any wrong term.
+pub fn near_toggle_rel(mu: f64) -> f64 {
+    1e4 * f64::EPSILON / mu.sin().powi(2)
+}
+
+/// The transmission angle (rad, in [0, pi/2]) of the dyad of `mech` nearest its toggle at the
+/// pose `points`: at each `Dyad` point `X` on circles about `a` and `b`, the angle between
+/// `a - X` and `b - X`, folded so that 0 is a toggle (stretched or folded). `pi/2` without
+/// dyads. What [`near_toggle_rel`] takes.
+pub fn toggle_angle(mech: &Mechanism, points: &[[f64; 2]]) -> f64 {
+    let mut worst = core::f64::consts::FRAC_PI_2;
+    for (i, p) in mech.points.iter().enumerate() {
+        if let PointKind::Dyad { a, b, .. } = p.kind {
+            let x = points[i];
+            let (u, v) = (
+                [points[a][0] - x[0], points[a][1] - x[1]],
+                [points[b][0] - x[0], points[b][1] - x[1]],
+            );
+            let mu = (u[0] * v[1] - u[1] * v[0])
+                .abs()
+                .atan2(u[0] * v[0] + u[1] * v[1]);
+            worst = worst.min(mu.min(core::f64::consts::PI - mu));
+        }
+    }
+    worst
+}
+
+/// Random four-bars of every Grashof class: crank, coupler and rocker 0.1 to 1 m, the
+/// rocker pivot 0.1 to 1 m from the crank axis in any direction, any footplate arm.
+pub fn random_four_bar() -> impl proptest::strategy::Strategy<Value = FourBarModel> {
+    use proptest::prelude::*;
+    (
+        (0.1..1.0f64, 0.1..1.0f64, 0.1..1.0f64),
+        (
+            0.1..1.0f64,
+            -core::f64::consts::PI..core::f64::consts::PI,
+            0.05..0.4f64,
+            -core::f64::consts::PI..core::f64::consts::PI,
+        ),
+    )
+        .prop_map(|((l1, l2, l4), (g, dir, l3, arm))| FourBarModel {
+            l1,
+            l2,
+            l3,
+            l4,
+            o4: [g * dir.cos(), g * dir.sin()],
+            arm,
+        })
+}
+
+/// A crank angle of `m` from `pick` where its loop closes, with its distance from the
+/// nearest loop limit (rad); `None` where `m` assembles nowhere or a dead centre's
+/// neighbour does not close.
+pub fn hard_four_bar_angle(m: &FourBarModel, pick: HardPick) -> Option<(f64, f64)> {
+    let fb = crate::FourBar::from_model(m).unwrap();
+    let range = fb.crank_range()?;
+    let (q, distance) = hard_crank_angle(&range, &four_bar_dead_centres(&fb), pick);
+    // The uniform and near-limit picks lie inside the closed-form range: the model must
+    // close there (this checks `crank_range`); a dead centre's neighbour 10^-u away may
+    // be past a limit.
+    let closes = crate::chain::solve(&m.mechanism(), q, 0.0, 0.0).is_ok();
+    assert!(
+        closes || pick.kind == 3,
+        "{m:?} does not close at q = {q} ({pick:?}, {distance} rad from a limit)"
+    );
+    closes.then_some((q, distance))
+}
+
+/// The stroke of a linear input (m) in closed form: the ram `R = G + q (cos a, sin a)` carries
+/// a dyad on a ground point `D`, whose loop closes while `|R - D| <= la + lb`. Panics unless the
+/// dyad cannot fold on the rail (the distance from `D` to the rail exceeds `|la - lb|`), so that
+/// the stroke's ends are its only loop limits: true of `LinearRocker`.
+pub fn linear_stroke(mech: &Mechanism) -> (f64, f64) {
+    let ground = |i: usize| match mech.points[i].kind {
+        PointKind::Ground { at } => Some(at),
+        _ => None,
+    };
+    let (ram, pivot, angle) = mech
+        .points
+        .iter()
+        .enumerate()
+        .find_map(|(i, p)| match p.kind {
+            PointKind::Linear { pivot, angle } => Some((i, pivot, angle)),
+            _ => None,
+        })
+        .expect("a linear input");
+    let (d, la, lb) = mech
+        .points
+        .iter()
+        .find_map(|p| match p.kind {
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                ..
+            } if a == ram => Some((ground(b)?, length_a, length_b)),
+            PointKind::Dyad {
+                a,
+                length_a,
+                b,
+                length_b,
+                ..
+            } if b == ram => Some((ground(a)?, length_a, length_b)),
+            _ => None,
+        })
+        .expect("a dyad on the ram and a ground point");
+    let g = ground(pivot).expect("the rail through a ground point");
+    let r = [d[0] - g[0], d[1] - g[1]];
+    let along = r[0] * angle.cos() + r[1] * angle.sin();
+    let off2 = r[0] * r[0] + r[1] * r[1] - along * along;
+    assert!(off2 > (la - lb) * (la - lb), "the dyad folds on the rail");
+    let half = ((la + lb) * (la + lb) - off2).sqrt();
+    (along - half, along + half)
+}
+
+/// The dead centres of a four-bar that exist ([`FourBar::dead_centre`](crate::FourBar::dead_centre)
+/// of each kind), rad.
+pub fn four_bar_dead_centres(fb: &crate::FourBar) -> Vec<f64> {
+    [
+        crate::DeadCentreKind::Extended,
+        crate::DeadCentreKind::Folded,
+    ]
+    .into_iter()
+    .filter_map(|k| fb.dead_centre(k).ok().map(|(q, _)| q))
+    .collect()
 }
