@@ -35,8 +35,12 @@ fn close(a: f64, b: f64, scale: f64) -> bool {
     (a - b).abs() <= REL * (a.abs().max(b.abs()) + scale)
 }
 
+/// The five-point central difference (truncation error ~ H^4 f^(5) / 30): with the plain
+/// three-point one (H^2 f''' / 6), a geometry with a fast-swinging rocker near a loop limit
+/// (q = -2.605 rad of a random gait trainer at `PROPTEST_CASES=4096`) read dd11 3.4e-6
+/// relative off the generated value, which the five-point difference confirms to 1e-9.
 fn central(f: impl Fn(f64) -> f64, q: f64) -> f64 {
-    (f(q + H) - f(q - H)) / (2.0 * H)
+    (8.0 * (f(q + H) - f(q - H)) - (f(q + 2.0 * H) - f(q - 2.0 * H))) / (12.0 * H)
 }
 
 /// Wraps an angle difference into (-pi, pi].
@@ -263,22 +267,11 @@ fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> 
         linkage_runtime::Side::Right
     };
     let distance = distance_to(q, dead);
-    let sols = match m.wrist_ik(w) {
-        // KNOWN: the generated `wrist_ik` refuses the wrist of its own forward pose within
-        // about 1e-8 rad of a dead centre (GaitTrainer's folded one, q = 3.0817320806232313,
-        // exactly and 1e-10 away; CrankRocker, WattSixBar at q = 0.712171787126178 to 1e-8
-        // away; JansenLeg, StephensonSixBar at some ulps from theirs) with `OutOfReach {
-        // reason: Unreachable }`: there the crank tip's height over O0 -> wrist is
-        // `h^2 ~ L^2 d^2`, within the round-off eps L^2 of 0 for d < sqrt(eps) = 1.5e-8, and the
-        // guard `h^2 >= 0` of the inverse kinematics has no tolerance for it. A generator
-        // matter (linkage-macros/internals/src/emit/inverse.rs); left out here within 1e-7 rad
-        // of a dead centre.
-        Err(linkage_runtime::LinkageError::OutOfReach {
-            reason: linkage_runtime::OutOfReach::Unreachable,
-            ..
-        }) if distance <= 1e-7 => return Ok(()),
-        other => other.map_err(|e| e.to_string())?,
-    };
+    // Within about 1e-8 rad of a dead centre the crank tip's height over pivot -> wrist,
+    // `h^2 ~ L^2 d^2`, is within the round-off `eps L^2` of 0; the inverse kinematics takes such
+    // circles as touching (`TOUCH_ROUNDING` in the generator), so every pose's wrist has its
+    // crank angles, exactly at a dead centre too.
+    let sols = m.wrist_ik(w).map_err(|e| e.to_string())?;
     let sol = sols.iter().find(|s| s.branch == side).unwrap();
     if wrap(sol.q - q).abs() <= ik_tolerance(distance) {
         Ok(())

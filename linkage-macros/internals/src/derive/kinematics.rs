@@ -8,6 +8,10 @@ use crate::sym::{Graph, Id};
 /// slot's direction counts as undefined.
 const SLOT_ROUNDING: f64 = 1e-5;
 
+/// How far below zero (relative to `r`, see [`dyad_offsets`]) the squared height of touching
+/// circles may round: 64 ulps.
+const TOUCH_ROUNDING: f64 = 64.0 * f64::EPSILON;
+
 /// A link's frame: the origin point and the unit vector of its x axis.
 #[derive(Clone, Copy, Debug)]
 pub struct Frame {
@@ -184,9 +188,27 @@ pub fn dyad_offsets(
     let r = g.mul(la2, inv);
     let a2 = g.square(alpha);
     let h2 = g.sub(r, a2);
-    let beta = g.sqrt(h2);
+    // Where only the point is wanted, touching circles count: `h2 = r - alpha^2` of touching
+    // circles rounds to a few ulps of `r` either side of 0, so it may be down to
+    // `TOUCH_ROUNDING r` below 0, and the root is taken of `max(h2, 0) = (h2 + |h2|) / 2`.
+    let (tested, root_of) = match meet {
+        GuardKind::NonNegative => {
+            let slack = {
+                let k = g.constant(TOUCH_ROUNDING);
+                g.mul(k, r)
+            };
+            let abs = {
+                let sq = g.square(h2);
+                g.sqrt(sq)
+            };
+            let sum = g.add(h2, abs);
+            (g.add(h2, slack), g.mul(half, sum))
+        }
+        _ => (h2, h2),
+    };
+    let beta = g.sqrt(root_of);
     guards.push(Guard {
-        value: h2,
+        value: tested,
         protects: beta,
         kind: meet,
         point: point.to_string(),
