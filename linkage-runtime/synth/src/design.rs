@@ -9,7 +9,7 @@
 //! rocker pivot's offset `(dx, dy)` into `(-dx, dy)`, the arm angle `a` into `-a` and the wrist
 //! side left into right).
 
-use crate::driven::{Drawing, Driven, Param, Placement, Reported};
+use crate::driven::{body_lines, Drawing, Driven, Param, Placement, Reported};
 use crate::effort::MassModel;
 use linkage_sim::{Grashof, GrashofClass, LinkageError, Side, Terms};
 use models::{GaitTrainerParametric, GaitTrainerParametricParams};
@@ -233,19 +233,16 @@ impl Reported for FourBarDesign {
             self.arm_angle.to_degrees()
         );
         let _ = writeln!(s, "    footplate O3;");
-        for (body, seg, l) in [
-            ("crank", "O0-O1", self.crank),
-            ("coupler", "O1-O2", self.coupler),
-            ("coupler", "O2-O3", self.arm),
-            ("rocker", "O4-O2", self.rocker),
-        ] {
-            let (m, _, i) = mass.bar(l);
-            let _ = writeln!(
-                s,
-                "    body {body} on {seg}: mass {m}, com at mid, inertia {i};"
-            );
-        }
-        s.push_str("}\n");
+        body_lines(
+            &mut s,
+            mass,
+            &[
+                ("crank", "O0-O1", self.crank),
+                ("coupler", "O1-O2", self.coupler),
+                ("coupler", "O2-O3", self.arm),
+                ("rocker", "O4-O2", self.rocker),
+            ],
+        );
         s
     }
 

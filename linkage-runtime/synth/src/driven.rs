@@ -124,6 +124,20 @@ impl Placement {
     }
 }
 
+/// The `body` lines of a design's `linkage!` entry and its closing brace: one slender bar per
+/// `(body, segment, length)`, with `mass`'s mass and inertia, its centre of mass at mid-length.
+pub(crate) fn body_lines(s: &mut String, mass: &MassModel, bodies: &[(&str, &str, f64)]) {
+    use std::fmt::Write as _;
+    for &(body, seg, l) in bodies {
+        let (m, _, i) = mass.bar(l);
+        let _ = writeln!(
+            s,
+            "    body {body} on {seg}: mass {m}, com at mid, inertia {i};"
+        );
+    }
+    s.push_str("}\n");
+}
+
 /// One parameter of a design, for the front's table.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Param {

@@ -447,29 +447,56 @@ pub(crate) fn forward_differences(
     Some(jac)
 }
 
-/// The four-bar's timed objective: the `2 n` path residuals, the six link-bound penalties
-/// and, with `torque_weight > 0`, the `n` torque residuals.
-struct Timed<'a, 'r> {
+/// A parametrisation of designs: the design of a parameter vector `z`, and its penalty
+/// residuals (bounds the decoding cannot keep by construction).
+pub(crate) trait DesignSpace {
+    type Design: Driven;
+    /// Unknowns per design.
+    const DIM: usize;
+    /// Penalty residuals per design.
+    const PENALTIES: usize;
+    /// The design of `z`.
+    fn decode(&self, z: &[f64]) -> Self::Design;
+    /// The penalty residuals of `d` into `out` ([`DesignSpace::PENALTIES`] of them).
+    fn penalties(&self, d: &Self::Design, out: &mut [f64]);
+}
+
+impl DesignSpace for Space {
+    type Design = FourBarDesign;
+    const DIM: usize = DIM;
+    /// Two per crank, coupler and rocker.
+    const PENALTIES: usize = 6;
+    fn decode(&self, z: &[f64]) -> FourBarDesign {
+        Space::decode(self, z)
+    }
+    fn penalties(&self, d: &FourBarDesign, out: &mut [f64]) {
+        Space::penalties(self, d, out)
+    }
+}
+
+/// The timed objective of the designs of a space: the `2 n` path residuals, the space's
+/// penalties and, with `torque_weight > 0`, the `n` torque residuals.
+struct Timed<'a, 'r, S> {
     run: &'a Run<'r>,
-    space: &'a Space,
+    space: &'a S,
     torque_weight: f64,
 }
 
-impl Objective for Timed<'_, '_> {
+impl<S: DesignSpace> Objective for Timed<'_, '_, S> {
     fn dim(&self) -> usize {
-        DIM
+        S::DIM
     }
 
     fn rows(&self) -> usize {
         let n = self.run.target.t.len();
-        2 * n + 6 + if self.torque_weight > 0.0 { n } else { 0 }
+        2 * n + S::PENALTIES + if self.torque_weight > 0.0 { n } else { 0 }
     }
 
     fn residuals(&self, z: &[f64], out: &mut [f64]) -> Option<()> {
         let d = self.space.decode(z);
         let n2 = 2 * self.run.target.t.len();
-        let (path, pen) = out.split_at_mut(n2);
-        let (pen, torque) = pen.split_at_mut(6);
+        let (path, rest) = out.split_at_mut(n2);
+        let (pen, torque) = rest.split_at_mut(S::PENALTIES);
         let mut both = vec![0.0; n2 + torque.len()];
         self.run.residuals(&d, self.torque_weight, &mut both)?;
         path.copy_from_slice(&both[..n2]);
@@ -547,10 +574,10 @@ pub(crate) fn refine(
     cost.is_finite().then(|| (cost, z.as_slice().to_vec()))
 }
 
-/// LM on the four-bar's timed objective in `space` from `z0`.
-fn refine_timed(
+/// LM on the timed objective of the designs of `space` from `z0`.
+pub(crate) fn refine_timed<S: DesignSpace>(
     run: &Run,
-    space: &Space,
+    space: &S,
     z0: &[f64],
     torque_weight: f64,
     patience: usize,

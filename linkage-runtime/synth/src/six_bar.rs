@@ -31,12 +31,12 @@
 //! reported design is the one with the smallest timed error of all refined.
 
 use crate::design::FourBarDesign;
-use crate::driven::{Drawing, Driven, Param, Placement, Reported};
+use crate::driven::{body_lines, Drawing, Driven, Param, Placement, Reported};
 use crate::effort::MassModel;
 use crate::evaluate::{check_inputs, evaluate, SynthError};
 use crate::search::{
-    bounded, check_config, feasible, front, synthesize, Objective, Refined, Run, SearchConfig,
-    SearchResult, Space,
+    bounded, check_config, feasible, front, refine_timed, synthesize, DesignSpace, Objective,
+    Refined, Run, SearchConfig, SearchResult, Space,
 };
 use crate::shape_fit::minimise_shape;
 use crate::Target;
@@ -273,22 +273,19 @@ impl Reported for SixBarDesign {
             p.arm_angle.to_degrees()
         );
         let _ = writeln!(s, "    footplate F;");
-        for (body, seg, l) in [
-            ("crank", "O0-O1", self.input_crank),
-            ("drag", "O1-O2", self.drag_coupler),
-            ("output", "O4-O2", self.output_link),
-            ("output", "O4-O5", p.crank),
-            ("coupler", "O5-O6", p.coupler),
-            ("coupler", "O6-F", p.arm),
-            ("rocker", "O7-O6", p.rocker),
-        ] {
-            let (m, _, i) = mass.bar(l);
-            let _ = writeln!(
-                s,
-                "    body {body} on {seg}: mass {m}, com at mid, inertia {i};"
-            );
-        }
-        s.push_str("}\n");
+        body_lines(
+            &mut s,
+            mass,
+            &[
+                ("crank", "O0-O1", self.input_crank),
+                ("drag", "O1-O2", self.drag_coupler),
+                ("output", "O4-O2", self.output_link),
+                ("output", "O4-O5", p.crank),
+                ("coupler", "O5-O6", p.coupler),
+                ("coupler", "O6-F", p.arm),
+                ("rocker", "O7-O6", p.rocker),
+            ],
+        );
         s
     }
 
@@ -410,52 +407,16 @@ impl SixSpace {
     }
 }
 
-/// The six-bar's timed objective: the `2 n` path residuals, the penalties and, with
-/// `torque_weight > 0`, the `n` torque residuals.
-struct Timed<'a, 'r> {
-    run: &'a Run<'r>,
-    space: &'a SixSpace,
-    torque_weight: f64,
-}
-
-impl Objective for Timed<'_, '_> {
-    fn dim(&self) -> usize {
-        DIM
+impl DesignSpace for SixSpace {
+    type Design = SixBarDesign;
+    const DIM: usize = DIM;
+    const PENALTIES: usize = PENALTIES;
+    fn decode(&self, z: &[f64]) -> SixBarDesign {
+        SixSpace::decode(self, z)
     }
-
-    fn rows(&self) -> usize {
-        let n = self.run.target.t.len();
-        2 * n + PENALTIES + if self.torque_weight > 0.0 { n } else { 0 }
+    fn penalties(&self, d: &SixBarDesign, out: &mut [f64]) {
+        SixSpace::penalties(self, d, out)
     }
-
-    fn residuals(&self, z: &[f64], out: &mut [f64]) -> Option<()> {
-        let d = self.space.decode(z);
-        let n2 = 2 * self.run.target.t.len();
-        let (path, rest) = out.split_at_mut(n2);
-        let (pen, torque) = rest.split_at_mut(PENALTIES);
-        let mut both = vec![0.0; n2 + torque.len()];
-        self.run.residuals(&d, self.torque_weight, &mut both)?;
-        path.copy_from_slice(&both[..n2]);
-        torque.copy_from_slice(&both[n2..]);
-        self.space.penalties(&d, pen);
-        Some(())
-    }
-}
-
-/// LM on the six-bar's timed objective from `z0`.
-fn refine(
-    run: &Run,
-    space: &SixSpace,
-    z0: &[f64],
-    torque_weight: f64,
-    patience: usize,
-) -> Option<(f64, Vec<f64>)> {
-    let objective = Timed {
-        run,
-        space,
-        torque_weight,
-    };
-    crate::search::refine(run, &objective, z0, patience)
 }
 
 /// The drag link's fit to a crank-angle profile: the path four-bar held (`z[..9]`), the
@@ -657,7 +618,7 @@ pub fn synthesize_six_bar(
         if run.stage_done() {
             break;
         }
-        if let Some((_, z)) = refine(&run, &spaces[*si], z, 0.0, 30) {
+        if let Some((_, z)) = refine_timed(&run, &spaces[*si], z, 0.0, 30) {
             push(z, *si, &mut refined);
         }
     }
@@ -679,7 +640,7 @@ pub fn synthesize_six_bar(
         .collect();
     run.stage(run_share(&run, 4, 5));
     for (si, z0) in chosen {
-        if let Some((_, z)) = refine(&run, &spaces[si], &z0, 0.0, 200) {
+        if let Some((_, z)) = refine_timed(&run, &spaces[si], &z0, 0.0, 200) {
             push(z, si, &mut refined);
         }
     }
@@ -697,7 +658,7 @@ pub fn synthesize_six_bar(
     ));
     run.stage(usize::MAX);
     for k in [0.05, 0.2, 0.5, 1.0, 2.0, 5.0] {
-        if let Some((_, zn)) = refine(&run, &spaces[si], &z, base * f64::sqrt(k), 60) {
+        if let Some((_, zn)) = refine_timed(&run, &spaces[si], &z, base * f64::sqrt(k), 60) {
             push(zn.clone(), si, &mut refined);
             z = zn;
         }
