@@ -2,7 +2,7 @@
 //! with the message (and span) recorded in its `.stderr`.
 //!
 //! Regenerate the expectations with
-//! `TRYBUILD=overwrite cargo test -p linkage-tests --test compile_fail`, then read them.
+//! `TRYBUILD=overwrite cargo test -p linkage-compile-fail`, then read them.
 
 #[test]
 fn compile_fail() {
