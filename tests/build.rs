@@ -7,7 +7,7 @@
 //!
 //! `CASADI_MARCH` replaces `native` (valgrind cannot run the AVX-512 code that `native` gives
 //! on this machine, so the instruction counts are taken with `CASADI_MARCH=x86-64-v3`: AVX2 and
-//! FMA; see `examples/terms_calls.rs`).
+//! FMA; see `tests/benches/src/bin/terms_calls.rs`).
 
 fn main() {
     let c = "benches/casadi/gait_trainer_terms.c";

@@ -1036,7 +1036,7 @@ mod tests {
         /// from [`hard_four_bar_angle`] (half of them within 10^-u rad of a loop limit or at a dead
         /// centre, u up to 6): the torque from Newton-Euler equals the Lagrangian torque of the
         /// fixture's dual-number dynamics, to 1e-9 of the size of its parts (as in the models'
-        /// check, `tests/tests/formulations.rs`) plus the dyad's round-off near a toggle
+        /// check, `tests/tests/it/formulations.rs`) plus the dyad's round-off near a toggle
         /// ([`near_toggle_rel`]). Nothing is excluded but geometries that assemble nowhere
         /// and the neighbours of a dead centre beyond a loop limit.
         #[test]

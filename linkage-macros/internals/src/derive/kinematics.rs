@@ -427,7 +427,7 @@ impl Kinematics {
                     // Within `SLOT_ROUNDING` of the linkage's size of its pivot, the pin's
                     // direction from it is lost to the rounding of their coordinates: on a slot
                     // pivoted on the crank circle, d11 is off by 7e-6 relative at 1e-6 of the
-                    // size, and by less than 1e-7 at 1e-5 (measured, `tests/sliders.rs`).
+                    // size, and by less than 1e-7 at 1e-5 (measured, `tests/tests/it/sliders.rs`).
                     let near = g.constant((SLOT_ROUNDING * model.size()).powi(2));
                     let clear = g.sub(n2, near);
                     let length = g.sqrt(n2);

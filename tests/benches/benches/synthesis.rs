@@ -3,7 +3,7 @@
 //! does), against the same objective through the numeric
 //! chain solver on the design's run-time mechanism, in one run; and one whole synthesis.
 //!
-//! `cargo bench -p linkage-tests --bench synthesis`
+//! `cargo bench -p linkage-benches --bench synthesis`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkage_runtime::Linkage;

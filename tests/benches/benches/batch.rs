@@ -1,7 +1,7 @@
 //! Batch evaluation in SIMD lanes (`Linkage::terms_batch`, `Linkage::footplate_batch`, feature
 //! `simd` of the core) against the scalar loop over the same states, in one run.
 //!
-//! `cargo bench -p linkage-tests --bench batch`
+//! `cargo bench -p linkage-benches --bench batch`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use linkage_runtime::lanes::Batch;

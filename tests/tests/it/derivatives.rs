@@ -15,7 +15,7 @@
 //! round-off does there; the finite-difference check keeps [`FD_MARGIN`] from loop limits (and
 //! takes the dead centres, where nothing is singular for the forward kinematics).
 
-mod common;
+use crate::common;
 
 use common::{hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::num_dual::Dual64;

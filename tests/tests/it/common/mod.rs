@@ -2,7 +2,7 @@
 //! the parametric gait trainer, and where each model's input closes the loop (its loop limits
 //! and dead centres), sampled so that the hard cases come up on purpose.
 
-// Each test file that includes this module uses part of it.
+// Not every module of the test binary uses all of it.
 #![allow(dead_code)]
 
 use linkage_runtime::PointKind;

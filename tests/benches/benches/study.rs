@@ -5,7 +5,7 @@
 //! computes it) against the same map from
 //! Newton-Euler solves.
 //!
-//! `cargo bench -p linkage-tests --bench study`
+//! `cargo bench -p linkage-benches --bench study`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkage_sim::{

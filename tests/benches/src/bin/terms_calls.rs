@@ -7,9 +7,9 @@
 //! the start-up cost to subtract):
 //!
 //! ```sh
-//! CASADI_MARCH=x86-64-v3 cargo build --release -p linkage-tests --example terms_calls
+//! CASADI_MARCH=x86-64-v3 cargo build --release -p linkage-benches --bin terms_calls
 //! valgrind --tool=callgrind --callgrind-out-file=/dev/null \
-//!     target/release/examples/terms_calls casadi 1000000
+//!     target/release/terms_calls casadi 1000000
 //! ```
 //!
 //! (valgrind cannot run the AVX-512 code that `-march=native` gives the C on this machine, so
@@ -21,7 +21,7 @@
 //! the least disturbed one.
 //!
 //! ```sh
-//! cargo run --release -p linkage-tests --example terms_calls -- time 1000
+//! cargo run --release -p linkage-benches --bin terms_calls -- time 1000
 //! ```
 
 use linkage_runtime::Linkage;

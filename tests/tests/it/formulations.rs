@@ -10,7 +10,7 @@
 //! in [0, 6], a quarter at a dead centre, exactly or 10^-u to one side), with a tolerance that
 //! grows as the round-off of a dyad near its toggle does.
 
-mod common;
+use crate::common;
 
 use common::{hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::{Linkage, PoseView};

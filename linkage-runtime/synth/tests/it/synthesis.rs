@@ -11,7 +11,7 @@ use linkage_synth::{
 };
 use std::f64::consts::TAU;
 
-mod common;
+use crate::common;
 use common::check_constraints;
 
 fn design(

@@ -12,7 +12,7 @@ use linkage_synth::{
 };
 use std::f64::consts::{PI, TAU};
 
-mod common;
+use crate::common;
 use common::check_constraints;
 
 /// A known six-bar: a crank-rocker path four-bar behind a drag link (ground 30, input crank

@@ -2,26 +2,26 @@
 //! have: the Newton-Euler formulation on the run-time mechanism, and finite differences of the
 //! generated kinematics; and every term over a sweep of states against CasADi's generated C
 //! for the same function (`casadi/generate.py`, CasADi 3.8.2 SX, built by `build.rs` with gcc
-//! `-O3 -march=native`; the test `tests/casadi.rs` checks that both give the same terms).
+//! `-O3 -march=native`; the test `tests/tests/it/casadi.rs` checks that both give the same terms).
 //!
-//! `cargo bench -p linkage-tests --bench dynamics`
+//! `cargo bench -p linkage-benches --bench dynamics`
 //!
 //! The sweep group reports the time of [`Sweep::LEN`] calls (one call is that over
 //! [`Sweep::LEN`]), one implementation after the other; the README's numbers are from the same
 //! sweep timed in interleaved rounds, which a loaded machine disturbs less:
 //!
 //! ```sh
-//! cargo run --release -p linkage-tests --example terms_calls -- time 1000
+//! cargo run --release -p linkage-benches --bin terms_calls -- time 1000
 //! ```
 //!
 //! Instruction counts of 1e6 calls over the same states (callgrind; valgrind cannot run the
 //! AVX-512 code of `-march=native` here, so the C is built for AVX2 + FMA for this):
 //!
 //! ```sh
-//! CASADI_MARCH=x86-64-v3 cargo build --release -p linkage-tests --example terms_calls
+//! CASADI_MARCH=x86-64-v3 cargo build --release -p linkage-benches --bin terms_calls
 //! for impl in casadi f64 f32; do
 //!     valgrind --tool=callgrind --callgrind-out-file=/dev/null \
-//!         target/release/examples/terms_calls $impl 1000000
+//!         target/release/terms_calls $impl 1000000
 //! done
 //! ```
 

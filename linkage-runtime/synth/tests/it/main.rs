@@ -1,0 +1,7 @@
+//! Every integration test of the synthesis in one test binary (one link instead of one per
+//! file): each module is what used to be a file of its own under `tests/`.
+
+mod common;
+mod gait_trainer_fit;
+mod six_bar;
+mod synthesis;
