@@ -52,6 +52,42 @@ pub struct Terms<S> {
     pub jacobian_dq: [S; 2],
 }
 
+impl<S: Copy> Terms<S> {
+    /// The names of [`Terms::values`], in its order.
+    pub const NAMES: [&'static str; 12] = [
+        "d11",
+        "dd11",
+        "c11",
+        "g",
+        "potential",
+        "kinetic",
+        "footplate x",
+        "footplate y",
+        "J x",
+        "J y",
+        "dJ/dq x",
+        "dJ/dq y",
+    ];
+
+    /// Every term in one array, in the order of the fields (x before y).
+    pub fn values(&self) -> [S; 12] {
+        [
+            self.d11,
+            self.dd11,
+            self.c11,
+            self.g,
+            self.potential,
+            self.kinetic,
+            self.footplate[0],
+            self.footplate[1],
+            self.jacobian[0],
+            self.jacobian[1],
+            self.jacobian_dq[0],
+            self.jacobian_dq[1],
+        ]
+    }
+}
+
 impl<S: Real> Terms<S> {
     /// Motor torque `tau = d11 qddot + c11 qdot + g - J^T F` for a footplate force `force` (N,
     /// world frame).

@@ -4,29 +4,11 @@
 //! mix failing and passing states and of every tail length.
 
 use linkage_runtime::lanes::Batch;
-use linkage_runtime::{Input, Linkage, Terms};
+use linkage_runtime::{Input, Linkage};
 use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
     OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
 };
-
-/// The twelve values of a `Terms`, in a fixed order.
-fn values<S: Copy>(t: &Terms<S>) -> [S; 12] {
-    [
-        t.d11,
-        t.dd11,
-        t.c11,
-        t.g,
-        t.potential,
-        t.kinetic,
-        t.footplate[0],
-        t.footplate[1],
-        t.jacobian[0],
-        t.jacobian[1],
-        t.jacobian_dq[0],
-        t.jacobian_dq[1],
-    ]
-}
 
 /// A scalar with lanes, and its machine epsilon.
 trait Float: Batch + Into<f64> + PartialEq {
@@ -74,7 +56,7 @@ fn compare<L: Linkage, S: Float>(m: &L, q: &[S], qd: &[S], ulps: f64) -> (f64, u
     assert_eq!(batch.len(), q.len());
     let mut scale = [0.0f64; 12];
     for t in scalar.iter().flatten() {
-        for (s, v) in scale.iter_mut().zip(values(t)) {
+        for (s, v) in scale.iter_mut().zip(t.values()) {
             *s = s.max(v.into().abs());
         }
     }
@@ -82,7 +64,7 @@ fn compare<L: Linkage, S: Float>(m: &L, q: &[S], qd: &[S], ulps: f64) -> (f64, u
     for (i, (s, b)) in scalar.iter().zip(&batch).enumerate() {
         match (s, b) {
             (Ok(s), Ok(b)) => {
-                for (k, (x, y)) in values(s).into_iter().zip(values(b)).enumerate() {
+                for (k, (x, y)) in s.values().into_iter().zip(b.values()).enumerate() {
                     let d = ulps_of(x, y, scale[k]);
                     assert!(d <= ulps, "{} state {i} term {k}: {x:?} vs {y:?}", L::NAME);
                     worst = worst.max(d);

@@ -9,20 +9,8 @@ use std::f64::consts::PI;
 
 /// Each field of the terms with its name.
 fn fields(t: &Terms<f64>) -> [(&'static str, f64); 12] {
-    [
-        ("d11", t.d11),
-        ("dd11", t.dd11),
-        ("c11", t.c11),
-        ("g", t.g),
-        ("potential", t.potential),
-        ("kinetic", t.kinetic),
-        ("footplate x", t.footplate[0]),
-        ("footplate y", t.footplate[1]),
-        ("J x", t.jacobian[0]),
-        ("J y", t.jacobian[1]),
-        ("dJ/dq x", t.jacobian_dq[0]),
-        ("dJ/dq y", t.jacobian_dq[1]),
-    ]
+    let values = t.values();
+    core::array::from_fn(|k| (Terms::<f64>::NAMES[k], values[k]))
 }
 
 /// At 3601 crank angles over three turns (both senses) and at speeds from rest to 30 rad/s of

@@ -62,20 +62,7 @@ fn check(m: &dyn Model, rng: &mut Rng, special: &[f64]) -> Result<bool, String> 
     let force = [rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)];
     let terms = m.terms(q, qd);
     if let Ok(t) = &terms {
-        let fields = [
-            t.d11,
-            t.dd11,
-            t.c11,
-            t.g,
-            t.potential,
-            t.kinetic,
-            t.footplate[0],
-            t.footplate[1],
-            t.jacobian[0],
-            t.jacobian[1],
-            t.jacobian_dq[0],
-            t.jacobian_dq[1],
-        ];
+        let fields = t.values();
         if !fields.iter().all(|v| v.is_finite()) {
             return Err(format!("terms({q:e}, {qd:e}) = {t:?}"));
         }
