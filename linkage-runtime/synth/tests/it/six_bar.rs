@@ -3,7 +3,6 @@
 //! cosines), and the emitted `model.rs`, read back by the macro's own parser and derivation,
 //! reproduces the path.
 
-use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
 use linkage_sim::{Linkage, PoseView, Side};
 use linkage_synth::six_bar::feasible_six_bar;
 use linkage_synth::{
@@ -13,7 +12,7 @@ use linkage_synth::{
 use std::f64::consts::{PI, TAU};
 
 use crate::common;
-use common::check_constraints;
+use common::{check_constraints, Emitted};
 
 /// A known six-bar: a crank-rocker path four-bar behind a drag link (ground 30, input crank
 /// 120, coupler 130, output 120 mm: s + l = 160 < p + q = 240, the ground the shortest).
@@ -189,36 +188,13 @@ fn model_rs_through_the_macros_own_derivation_reproduces_the_path_and_terms() {
         let d = known(branch, sense);
         let (target, load) = target_of(&d);
         let e = evaluate(&d, &target, &load, &mass).unwrap();
-        let text = d.model_rs("SynthesizedSixBar", &mass);
-        let file: File = syn::parse_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-        let model = CodegenModel::from_ast(&file.models[0]).unwrap_or_else(|e| panic!("{e}"));
-        let der = Derivation::build(&model);
-        let dy = &der.dynamics;
-        let outputs = [
-            dy.footplate[0],
-            dy.footplate[1],
-            dy.d11,
-            dy.c11,
-            dy.gravity,
-            dy.jacobian[0],
-            dy.jacobian[1],
-        ];
+        let emitted = Emitted::new(d.model_rs("SynthesizedSixBar", &mass));
+        let terms_at = d.terms_fn(&mass);
         // The path the evaluation reports (path.csv), at the crank angles of its times.
         let qd = d.sense * TAU / 1.2;
         for (t, f) in target.t.iter().zip(&e.path) {
             let q = d.crank_angle(*t, 1.2);
-            let v = sym::eval::eval(&der.dyn_graph, &outputs, &[q, qd]);
-            assert!(
-                (v[0] - f[0]).abs() < 1e-9 && (v[1] - f[1]).abs() < 1e-9,
-                "{text}"
-            );
-            let terms = d.terms_fn(&mass)(q, qd).unwrap();
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
-            assert!(
-                close(terms.d11, v[2]) && close(terms.c11, v[3]) && close(terms.g, v[4]),
-                "{terms:?} {v:?}"
-            );
-            assert!(close(terms.jacobian[0], v[5]) && close(terms.jacobian[1], v[6]));
+            emitted.assert_reproduces(q, qd, *f, &terms_at(q, qd).unwrap());
         }
     }
 }

@@ -2,7 +2,6 @@
 //! independently, its determinism, the real stride, and the design's evaluation against an
 //! independent circle intersection and against the macro's own code path for `model_rs`.
 
-use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
 use linkage_sim::Side;
 use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
 use linkage_synth::{
@@ -12,7 +11,7 @@ use linkage_synth::{
 use std::f64::consts::TAU;
 
 use crate::common;
-use common::check_constraints;
+use common::{check_constraints, Emitted};
 
 fn design(
     o0: [f64; 2],
@@ -230,36 +229,12 @@ fn the_batch_footplate_is_the_footplate_on_both_branches() {
 fn model_rs_through_the_macros_own_derivation_reproduces_the_design() {
     let mass = MassModel::default();
     for d in known() {
-        let text = d.model_rs("Synthesised", &mass);
-        let file: File = syn::parse_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
-        let model = CodegenModel::from_ast(&file.models[0]).unwrap_or_else(|e| panic!("{e}"));
-        let der = Derivation::build(&model);
-        let dy = &der.dynamics;
-        let outputs = [
-            dy.footplate[0],
-            dy.footplate[1],
-            dy.d11,
-            dy.c11,
-            dy.gravity,
-            dy.jacobian[0],
-            dy.jacobian[1],
-        ];
+        let emitted = Emitted::new(d.model_rs("Synthesised", &mass));
+        // The terms (mirrored for a left-branch design) equal the emitted model's.
+        let terms_at = d.terms_fn(&mass);
         for k in 0..36 {
             let (q, qd) = (k as f64 * 0.17 - 2.0, 3.0 - 0.2 * k as f64);
-            let v = sym::eval::eval(&der.dyn_graph, &outputs, &[q, qd]);
-            let f = d.footplate(q).unwrap();
-            assert!(
-                (v[0] - f[0]).abs() < 1e-9 && (v[1] - f[1]).abs() < 1e-9,
-                "{text}"
-            );
-            // The terms (mirrored for a left-branch design) equal the emitted model's.
-            let t = d.terms_fn(&mass)(q, qd).unwrap();
-            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
-            assert!(
-                close(t.d11, v[2]) && close(t.c11, v[3]) && close(t.g, v[4]),
-                "{t:?} {v:?}"
-            );
-            assert!(close(t.jacobian[0], v[5]) && close(t.jacobian[1], v[6]));
+            emitted.assert_reproduces(q, qd, d.footplate(q).unwrap(), &terms_at(q, qd).unwrap());
         }
     }
 }

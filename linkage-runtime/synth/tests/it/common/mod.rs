@@ -1,6 +1,8 @@
-//! What the synthesis tests share: the constraints of a four-bar recomputed independently.
+//! What the synthesis tests share: the constraints of a four-bar recomputed independently, and
+//! an emitted `linkage!` entry read back through the macro's own parser and derivation.
 
-use linkage_sim::{FourBar, GrashofClass};
+use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
+use linkage_sim::{FourBar, GrashofClass, Terms};
 use linkage_synth::search::feasible;
 use linkage_synth::{FourBarDesign, MassModel, SearchConfig};
 use std::f64::consts::{PI, TAU};
@@ -45,4 +47,47 @@ pub fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
         "{r:?}"
     );
     assert!(feasible(d, config));
+}
+
+/// The `linkage!` entry `text` (a design's `model_rs`) read by the macro's own parser and
+/// derivation: at `(q, qd)`, its footplate and terms evaluated on the derivation's graph.
+pub struct Emitted {
+    text: String,
+    derivation: Derivation,
+}
+
+impl Emitted {
+    pub fn new(text: String) -> Emitted {
+        let file: File = syn::parse_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let model = CodegenModel::from_ast(&file.models[0]).unwrap_or_else(|e| panic!("{e}"));
+        let derivation = Derivation::build(&model);
+        Emitted { text, derivation }
+    }
+
+    /// Asserts that the entry puts the footplate at `footplate` (1e-9 m) and has the terms
+    /// `terms` (d11, c11, g, J to 1e-9 relative) at `(q, qd)`.
+    pub fn assert_reproduces(&self, q: f64, qd: f64, footplate: [f64; 2], terms: &Terms<f64>) {
+        let dy = &self.derivation.dynamics;
+        let outputs = [
+            dy.footplate[0],
+            dy.footplate[1],
+            dy.d11,
+            dy.c11,
+            dy.gravity,
+            dy.jacobian[0],
+            dy.jacobian[1],
+        ];
+        let v = sym::eval::eval(&self.derivation.dyn_graph, &outputs, &[q, qd]);
+        let text = &self.text;
+        assert!(
+            (v[0] - footplate[0]).abs() < 1e-9 && (v[1] - footplate[1]).abs() < 1e-9,
+            "{text}"
+        );
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
+        assert!(
+            close(terms.d11, v[2]) && close(terms.c11, v[3]) && close(terms.g, v[4]),
+            "{terms:?} {v:?}"
+        );
+        assert!(close(terms.jacobian[0], v[5]) && close(terms.jacobian[1], v[6]));
+    }
 }
