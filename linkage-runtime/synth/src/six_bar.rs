@@ -146,20 +146,21 @@ impl SixBarDesign {
         })
     }
 
+    /// The model the kinematics are evaluated with: [`SixBarDesign::parametric`] with the
+    /// default mass model (masses do not enter the kinematics).
+    fn kinematic(&self) -> WattSixBarParametric {
+        self.parametric(&MassModel::default())
+    }
+
     /// The footplate F at input crank angle `q` (rad), m, through the generated code.
     pub fn footplate(&self, q: f64) -> Result<[f64; 2], LinkageError> {
-        self.placement()
-            .footplate(&self.parametric(&MassModel::default()), q)
+        self.placement().footplate(&self.kinematic(), q)
     }
 
     /// The path crank's angle (of `O4 -> O5`, rad in (-pi, pi]) at input crank angle `q`,
     /// through the generated pose.
     pub fn path_crank_angle(&self, q: f64) -> Result<f64, LinkageError> {
-        path_crank_angle(
-            &self.placement(),
-            &self.parametric(&MassModel::default()),
-            q,
-        )
+        path_crank_angle(&self.placement(), &self.kinematic(), q)
     }
 }
 
@@ -177,13 +178,12 @@ fn path_crank_angle(
 
 impl Driven for SixBarDesign {
     fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_ {
-        let (model, at) = (self.parametric(&MassModel::default()), self.placement());
+        let (model, at) = (self.kinematic(), self.placement());
         move |q| at.footplate(&model, q)
     }
 
     fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>> {
-        self.placement()
-            .footplate_batch(&self.parametric(&MassModel::default()), q)
+        self.placement().footplate_batch(&self.kinematic(), q)
     }
 
     fn terms_fn(
@@ -318,7 +318,7 @@ impl Reported for SixBarDesign {
     /// path four-bar and the footplate's triangle.
     fn drawing(&self, q: f64) -> Option<Drawing> {
         self.placement().drawing(
-            &self.parametric(&MassModel::default()),
+            &self.kinematic(),
             q,
             &[
                 "O0", "O1", "O2", "O4", "O5", "O2", "", "O5", "O6", "O7", "", "O5", "F", "O6",
@@ -451,7 +451,7 @@ impl Objective for AngleFit<'_, '_> {
 
     fn residuals(&self, z: &[f64], out: &mut [f64]) -> Option<()> {
         let d = self.space.decode(&self.full(z));
-        let (at, model) = (d.placement(), d.parametric(&MassModel::default()));
+        let (at, model) = (d.placement(), d.kinematic());
         let (angles, pen) = out.split_at_mut(self.profile.len());
         for ((o, t), phi) in angles.iter_mut().zip(&self.run.target.t).zip(self.profile) {
             let psi = path_crank_angle(&at, &model, d.crank_angle(*t, self.run.period)).ok()?;

@@ -5,7 +5,7 @@
 //! closure through the chain rule, so neither of the classic mistakes (treating the coupler
 //! angle as independent of `q`, or giving every link the crank's angular velocity) can occur.
 
-use super::kinematics::{DyadLoop, Kinematics};
+use super::kinematics::{dot, sub2, DyadLoop, Kinematics};
 use crate::model::Model;
 use crate::sym::diff::Differentiator;
 use crate::sym::{Graph, Id, Node};
@@ -61,18 +61,12 @@ fn seed_dyad(g: &mut Graph, dq: &mut Differentiator, dyad: &DyadLoop) {
         };
         [x, y]
     };
-    let dot = |g: &mut Graph, a: [Id; 2], b: [Id; 2]| {
-        let x = g.mul(a[0], b[0]);
-        let y = g.mul(a[1], b[1]);
-        g.add(x, y)
-    };
-    let sub = |g: &mut Graph, a: [Id; 2], b: [Id; 2]| [g.sub(a[0], b[0]), g.sub(a[1], b[1])];
     let [a, b] = dyad.centres;
     let va = [dq.diff(g, a[0]), dq.diff(g, a[1])];
     let vb = [dq.diff(g, b[0]), dq.diff(g, b[1])];
     let (r1, r2) = (dot(g, e, va), dot(g, f, vb));
     let vp = solve(g, r1, r2);
-    let (we, wf) = (sub(g, vp, va), sub(g, vp, vb));
+    let (we, wf) = (sub2(g, vp, va), sub2(g, vp, vb));
     let aa = [dq.diff(g, va[0]), dq.diff(g, va[1])];
     let ab = [dq.diff(g, vb[0]), dq.diff(g, vb[1])];
     let s1 = {

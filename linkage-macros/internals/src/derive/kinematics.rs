@@ -71,7 +71,7 @@ fn add2(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> [Id; 2] {
     [g.add(a[0], b[0]), g.add(a[1], b[1])]
 }
 
-fn sub2(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> [Id; 2] {
+pub(super) fn sub2(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> [Id; 2] {
     [g.sub(a[0], b[0]), g.sub(a[1], b[1])]
 }
 
@@ -79,7 +79,7 @@ fn scale2(g: &mut Graph, k: Id, v: [Id; 2]) -> [Id; 2] {
     [g.mul(k, v[0]), g.mul(k, v[1])]
 }
 
-fn dot(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> Id {
+pub(super) fn dot(g: &mut Graph, a: [Id; 2], b: [Id; 2]) -> Id {
     let x = g.mul(a[0], b[0]);
     let y = g.mul(a[1], b[1]);
     g.add(x, y)

@@ -1,7 +1,7 @@
 //! The `WristIk` implementation, for a model that has a wrist.
 
 use super::straight::{Body, Emitted};
-use super::{finite_check, param_loads, param_names};
+use super::{finite_check, param_loads, param_names, ParamSource};
 use crate::derive::{Derivation, Guard, GuardKind};
 use crate::model::Model;
 use proc_macro2::TokenStream;
@@ -57,7 +57,7 @@ impl Derivation {
         let [q_left, q_right] = &roots[..] else {
             unreachable!("two roots")
         };
-        let params = param_loads(model, &used_vars, 2);
+        let params = param_loads(model, &used_vars, 2, ParamSource::Generic);
         let (cx, cy) = (finite_check(quote!(x), "x"), finite_check(quote!(y), "y"));
         Some(quote! {
             const WRIST_POINT: &'static str = #wrist;

@@ -1,15 +1,15 @@
 //! `mechanism()`: the run-time description, with every derived number (link-frame
 //! coordinates, centres of mass) emitted as `f64` code over the parameters.
 
-use super::param_names;
 use super::straight::{Body, Emitted};
+use super::{param_loads, param_names, ParamSource};
 use crate::derive::Derivation;
 use crate::derive::Guard;
 use crate::model::{Along, Input, Model, Side, Value};
-use crate::sym::{Graph, Id, VarId};
+use crate::sym::{Graph, Id};
 use linkage_runtime::{Guide, PointKind};
 use proc_macro2::TokenStream;
-use quote::{format_ident, quote};
+use quote::quote;
 use std::collections::HashMap;
 
 impl Derivation {
@@ -116,16 +116,7 @@ impl Derivation {
         let name = model.name.to_string();
         let footplate = model.footplate;
         let gravity = r(gravity);
-        let params: TokenStream = model
-            .params
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| used_vars.contains(&VarId(1 + *i as u32)))
-            .map(|(_, p)| {
-                let (field, var) = (&p.name, format_ident!("p_{}", p.name));
-                quote!(let #var: f64 = self.params.#field;)
-            })
-            .collect();
+        let params = param_loads(model, &used_vars, 1, ParamSource::Fixed);
         quote! {
             fn mechanism(&self) -> ::linkage_runtime::Mechanism {
                 #params

@@ -320,9 +320,24 @@ fn param_names(model: &Model) -> Vec<TokenStream> {
         .collect()
 }
 
-/// `let p_name = S::lit(self.params.name);` for every parameter the code reads (variables
-/// `first_param..` are the parameters).
-fn param_loads(model: &Model, used: &HashSet<VarId>, first_param: u32) -> TokenStream {
+/// Where generated code reads its parameters from and as what.
+enum ParamSource {
+    /// `S::lit(self.params.name)`, in a method generic over the scalar.
+    Generic,
+    /// `self.params.name` as `f64`.
+    Fixed,
+    /// `params.name` as `f64`, in `new` before the model exists.
+    Argument,
+}
+
+/// `let p_name = ..;` for every parameter the code reads (variables `first_param..` are the
+/// parameters), read as `source` says.
+fn param_loads(
+    model: &Model,
+    used: &HashSet<VarId>,
+    first_param: u32,
+    source: ParamSource,
+) -> TokenStream {
     model
         .params
         .iter()
@@ -330,7 +345,13 @@ fn param_loads(model: &Model, used: &HashSet<VarId>, first_param: u32) -> TokenS
         .filter(|(i, _)| used.contains(&VarId(first_param + *i as u32)))
         .map(|(_, p)| {
             let (field, var) = (&p.name, format_ident!("p_{}", p.name));
-            quote!(let #var: S = <S as ::linkage_runtime::Real>::lit(self.params.#field);)
+            match source {
+                ParamSource::Generic => quote! {
+                    let #var: S = <S as ::linkage_runtime::Real>::lit(self.params.#field);
+                },
+                ParamSource::Fixed => quote!(let #var: f64 = self.params.#field;),
+                ParamSource::Argument => quote!(let #var: f64 = params.#field;),
+            }
         })
         .collect()
 }

@@ -2,7 +2,7 @@
 //! dynamics graph, and a parametric model's folding of its parameter-only values.
 
 use super::straight::{Body, Emitted};
-use super::{finite_check, param_loads, param_names, Method};
+use super::{finite_check, param_loads, param_names, Method, ParamSource};
 use crate::derive::Derivation;
 use crate::derive::Guard;
 use crate::model::Model;
@@ -90,17 +90,9 @@ impl Derivation {
             folded: &HashMap::new(),
         }
         .emit();
-        let loads = model
-            .params
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| used_vars.contains(&crate::sym::VarId(FIRST_PARAM + *i as u32)))
-            .map(|(_, p)| {
-                let (field, var) = (&p.name, format_ident!("p_{}", p.name));
-                quote!(let #var: f64 = params.#field;)
-            });
+        let loads = param_loads(model, &used_vars, FIRST_PARAM, ParamSource::Argument);
         quote! {
-            #(#loads)*
+            #loads
             #statements
             let folded = [#(#roots),*];
         }
@@ -163,7 +155,7 @@ impl Derivation {
         } = self.dyn_body(model, folding, roots);
         let name = format_ident!("{name}");
         let doc = format!("{doc}\n\nOne call: {counts}.");
-        let params = param_loads(model, &used_vars, FIRST_PARAM);
+        let params = param_loads(model, &used_vars, FIRST_PARAM, ParamSource::Generic);
         let qd_arg = with_qd.then(|| quote!(, qd: S));
         let qd_check = with_qd.then(|| finite_check(quote!(qd), "qd"));
         let q_check = finite_check(quote!(q), "q");
