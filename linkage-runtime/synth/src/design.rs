@@ -162,8 +162,8 @@ impl Driven for FourBarDesign {
         move |q| at.footplate(&model, q)
     }
 
-    fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>> {
-        self.placement().footplate_batch(&self.kinematic(), q)
+    fn footplate_batch(&self, q: &[f64], each: impl FnMut(Result<[f64; 2], LinkageError>)) {
+        self.placement().footplate_batch(&self.kinematic(), q, each)
     }
 
     /// Through the generated `terms` of [`FourBarDesign::parametric`], placed.

@@ -11,9 +11,10 @@ pub trait Driven {
     /// for many crank angles.
     fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_;
 
-    /// The footplate at every `q[i]`, in SIMD lanes through the generated `footplate_batch`:
-    /// each result the scalar call's (to a few ulps), each error its own.
-    fn footplate_batch(&self, q: &[f64]) -> Vec<Result<[f64; 2], LinkageError>>;
+    /// The footplate at every `q[i]`, in order, to `each`: in SIMD lanes through the generated
+    /// `footplate_batch`, with no heap; each result the scalar call's (to a few ulps), each
+    /// error its own.
+    fn footplate_batch(&self, q: &[f64], each: impl FnMut(Result<[f64; 2], LinkageError>));
 
     /// Every dynamics term at input crank angle `q` and speed `qd` (the footplate placed in
     /// the target's frame, its Jacobian with respect to `q`), with the bodies of `mass` and the
@@ -37,6 +38,10 @@ pub trait Driven {
         phase + sense * TAU * t / period
     }
 }
+
+/// Angles per stack buffer of a batch: a multiple of every lane count, so that only the last
+/// chunk of a batch has a scalar tail.
+pub(crate) const CHUNK: usize = 64;
 
 /// Where a generated model whose input pivot is its origin sits in the target's frame:
 /// translated to `origin`, and, when `mirrored`, mirrored about the vertical line through it
@@ -81,16 +86,26 @@ impl Placement {
         Ok(self.place(model.footplate(self.model_q(q))?))
     }
 
-    /// [`Placement::footplate`] at every `q[i]`, through `model`'s `footplate_batch`.
+    /// [`Placement::footplate`] at every `q[i]`, in order, to `each`, through `model`'s
+    /// `footplate_batch` (a mirrored design's model angles a chunk at a time on the stack).
     pub fn footplate_batch<M: Linkage>(
         &self,
         model: &M,
         q: &[f64],
-    ) -> Vec<Result<[f64; 2], LinkageError>> {
-        let model_q: Vec<f64> = q.iter().map(|&q| self.model_q(q)).collect();
-        let mut out = Vec::with_capacity(q.len());
-        model.footplate_batch(&model_q, |f| out.push(f.map(|p| self.place(p))));
-        out
+        mut each: impl FnMut(Result<[f64; 2], LinkageError>),
+    ) {
+        let mut placed = |f: Result<[f64; 2], LinkageError>| each(f.map(|p| self.place(p)));
+        if !self.mirrored {
+            return model.footplate_batch(q, &mut placed);
+        }
+        let mut buf = [0.0; CHUNK];
+        for chunk in q.chunks(CHUNK) {
+            let model_q = &mut buf[..chunk.len()];
+            for (m, &q) in model_q.iter_mut().zip(chunk) {
+                *m = self.model_q(q);
+            }
+            model.footplate_batch(model_q, &mut placed);
+        }
     }
 
     /// The terms of `model` at the design's crank angle `q` and speed `qd`, placed: the

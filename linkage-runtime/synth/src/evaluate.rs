@@ -2,7 +2,7 @@
 //! speed), the shape error (the motor may vary its speed), the transmission angle and the motor
 //! effort with the measured load.
 
-use crate::driven::Driven;
+use crate::driven::{Driven, CHUNK};
 use crate::effort::{torque_profile, MassModel, TorqueRow};
 use crate::Target;
 use linkage_sim::LinkageError;
@@ -117,21 +117,47 @@ pub struct Evaluation {
     pub power_peak: f64,
 }
 
-/// The footplate at each target time for the constant crank speed `w = 2 pi / T` (the samples
-/// in SIMD lanes: [`Driven::footplate_batch`]).
-pub fn timed_path(design: &impl Driven, target: &Target) -> Result<Vec<[f64; 2]>, SynthError> {
+/// The footplate at each target time for the constant crank speed `w = 2 pi / T`, in order,
+/// to `each(i, footplate)`: the samples in SIMD lanes ([`Driven::footplate_batch`]), the
+/// angles a chunk at a time on the stack, no heap. The error is the first sample's at which
+/// the linkage fails (`each` has then seen some samples).
+pub fn timed_footplates(
+    design: &impl Driven,
+    target: &Target,
+    mut each: impl FnMut(usize, [f64; 2]),
+) -> Result<(), SynthError> {
     let period = target.period();
-    let q: Vec<f64> = target
-        .t
-        .iter()
-        .map(|&t| design.crank_angle(t, period))
-        .collect();
-    design
-        .footplate_batch(&q)
-        .into_iter()
-        .zip(&q)
-        .map(|(f, &q)| f.map_err(|source| SynthError::Linkage { q, source }))
-        .collect()
+    let (mut angles, mut feet) = ([0.0; CHUNK], [[0.0; 2]; CHUNK]);
+    for (c, times) in target.t.chunks(CHUNK).enumerate() {
+        let q = &mut angles[..times.len()];
+        for (q, &t) in q.iter_mut().zip(times) {
+            *q = design.crank_angle(t, period);
+        }
+        // The batch's callback only stores (small enough to be inlined into the lanes' loop).
+        let (mut k, mut failed) = (0, None);
+        design.footplate_batch(q, |f| {
+            match f {
+                Ok(f) => feet[k] = f,
+                Err(source) if failed.is_none() => failed = Some((k, source)),
+                Err(_) => {}
+            }
+            k += 1;
+        });
+        if let Some((k, source)) = failed {
+            return Err(SynthError::Linkage { q: q[k], source });
+        }
+        for (k, &f) in feet[..times.len()].iter().enumerate() {
+            each(c * CHUNK + k, f);
+        }
+    }
+    Ok(())
+}
+
+/// The footplate at each target time for the constant crank speed ([`timed_footplates`]).
+pub fn timed_path(design: &impl Driven, target: &Target) -> Result<Vec<[f64; 2]>, SynthError> {
+    let mut path = Vec::with_capacity(target.t.len());
+    timed_footplates(design, target, |_, f| path.push(f))?;
+    Ok(path)
 }
 
 /// Crank angles per turn on which the shape error's nearest points are first sought.

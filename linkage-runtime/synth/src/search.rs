@@ -354,36 +354,36 @@ impl<'a> Run<'a> {
         true
     }
 
-    /// The residuals of `d` into `out`: `2 n` path residuals, then, with `torque_weight > 0`,
-    /// `n` torque residuals `w tau_i` (m per N m).
+    /// The residuals of `d`: the `2 n` path residuals into `path` and, with
+    /// `torque_weight > 0`, the `n` torque residuals `w tau_i` (m per N m) into `torque`.
     pub(crate) fn residuals(
         &self,
         d: &impl Driven,
         torque_weight: f64,
-        out: &mut [f64],
+        path: &mut [f64],
+        torque: &mut [f64],
     ) -> Option<()> {
-        let n = self.target.t.len();
+        let points = &self.target.points;
         if torque_weight > 0.0 {
             let qd = d.motion().1 * TAU / self.period;
             let terms_at = d.terms_fn(self.mass);
-            for i in 0..n {
-                let q = d.crank_angle(self.target.t[i], self.period);
-                let t = terms_at(q, qd).ok()?;
-                let p = self.target.points[i];
-                out[2 * i] = t.footplate[0] - p[0];
-                out[2 * i + 1] = t.footplate[1] - p[1];
-                out[2 * n + i] = torque_weight * t.torque(qd, 0.0, self.load[i]);
+            for (i, (&t, p)) in self.target.t.iter().zip(points).enumerate() {
+                let t = terms_at(d.crank_angle(t, self.period), qd).ok()?;
+                path[2 * i] = t.footplate[0] - p[0];
+                path[2 * i + 1] = t.footplate[1] - p[1];
+                torque[i] = torque_weight * t.torque(qd, 0.0, self.load[i]);
             }
         } else {
             let foot = d.footplate_fn();
-            for i in 0..n {
-                let f = foot(d.crank_angle(self.target.t[i], self.period)).ok()?;
-                let p = self.target.points[i];
-                out[2 * i] = f[0] - p[0];
-                out[2 * i + 1] = f[1] - p[1];
+            for (i, (&t, p)) in self.target.t.iter().zip(points).enumerate() {
+                let f = foot(d.crank_angle(t, self.period)).ok()?;
+                path[2 * i] = f[0] - p[0];
+                path[2 * i + 1] = f[1] - p[1];
             }
         }
-        out.iter().all(|v| v.is_finite()).then_some(())
+        (path.iter().chain(&*torque))
+            .all(|v| v.is_finite())
+            .then_some(())
     }
 
     /// RMS crank torque of `d` over the timed motion.
@@ -497,10 +497,7 @@ impl<S: DesignSpace> Objective for Timed<'_, '_, S> {
         let n2 = 2 * self.run.target.t.len();
         let (path, rest) = out.split_at_mut(n2);
         let (pen, torque) = rest.split_at_mut(S::PENALTIES);
-        let mut both = vec![0.0; n2 + torque.len()];
-        self.run.residuals(&d, self.torque_weight, &mut both)?;
-        path.copy_from_slice(&both[..n2]);
-        torque.copy_from_slice(&both[n2..]);
+        self.run.residuals(&d, self.torque_weight, path, torque)?;
         self.space.penalties(&d, pen);
         Some(())
     }
@@ -911,7 +908,7 @@ impl Run<'_> {
     ) {
         let n = self.target.t.len();
         let mut r = vec![0.0; 2 * n];
-        if !self.spend(2) || self.residuals(&design, 0.0, &mut r).is_none() {
+        if !self.spend(2) || self.residuals(&design, 0.0, &mut r, &mut []).is_none() {
             return;
         }
         let timed_rms = (r.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();

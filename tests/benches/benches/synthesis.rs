@@ -8,6 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkage_runtime::Linkage;
 use linkage_sim::chain;
+use linkage_synth::evaluate::timed_footplates;
 use linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT;
 use linkage_synth::{
     synthesize, Driven, FourBarDesign, GaitRecord, MassModel, SearchConfig, Target,
@@ -30,24 +31,16 @@ fn generated(design: &FourBarDesign, target: &Target) -> f64 {
         .sum()
 }
 
-/// The same sum with the footplate in SIMD lanes (`FourBarDesign::footplate_batch`, as
-/// `evaluate::timed_path` computes it).
+/// The same sum with the footplates in SIMD lanes and no heap, as the final evaluation and
+/// the reports compute the path (`evaluate::timed_footplates`).
 fn generated_batch(design: &FourBarDesign, target: &Target) -> f64 {
-    let period = target.period();
-    let q: Vec<f64> = target
-        .t
-        .iter()
-        .map(|&t| design.crank_angle(t, period))
-        .collect();
-    design
-        .footplate_batch(&q)
-        .into_iter()
-        .zip(&target.points)
-        .map(|(f, p)| {
-            let f = f.unwrap();
-            (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
-        })
-        .sum()
+    let mut sum = 0.0;
+    timed_footplates(design, target, |i, f| {
+        let p = target.points[i];
+        sum += (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2);
+    })
+    .unwrap();
+    sum
 }
 
 /// The same sum through `linkage_sim::chain::solve` (a right-branch design: no mirroring).

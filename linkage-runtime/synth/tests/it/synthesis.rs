@@ -214,7 +214,10 @@ fn the_batch_footplate_is_the_footplate_on_both_branches() {
     for d in known() {
         let mut q: Vec<f64> = (0..73).map(|k| k as f64 * TAU / 72.0 - 1.0).collect();
         q[9] = f64::NAN;
-        for (i, (f, &q)) in d.footplate_batch(&q).iter().zip(&q).enumerate() {
+        let mut batch = Vec::new();
+        d.footplate_batch(&q, |f| batch.push(f));
+        assert_eq!(batch.len(), q.len());
+        for (i, (f, &q)) in batch.iter().zip(&q).enumerate() {
             match (f, d.footplate(q)) {
                 (Ok(a), Ok(b)) => assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-14, "{q}"),
                 (Err(a), Err(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}")),
