@@ -110,10 +110,11 @@ pub fn minimise_shape(
     check_inputs(target, &load)?;
     let mass = MassModel::default();
     let run = Run::new(target, &load, &mass, budget);
-    run.stage(budget);
     let clock = Instant::now();
     let mut best: Option<ShapeFit> = None;
     for (k, start) in starts.iter().enumerate() {
+        // Each start its share, so that one slow fit cannot starve the others.
+        run.stage(budget / starts.len());
         if run.stage_done() {
             break;
         }

@@ -1,11 +1,15 @@
 //! The Lagrangian terms of the one-degree-of-freedom chain.
 //!
-//! With `p_i(q)` the centre of mass of element `i` and `u_k(q)` the unit x axis of its link,
-//! `dphi_k/dq = u_k x du_k/dq` (exact: `u_k` has unit length for every `q`). Both follow the loop
-//! closure through the chain rule, so neither of the classic mistakes (treating the coupler
-//! angle as independent of `q`, or giving every link the crank's angular velocity) can occur.
+//! With `u_k(q)` the unit x axis of link `k` and `O_k(q)` its frame's origin,
+//! `w_k = dphi_k/dq = u_k x du_k/dq` (exact: `u_k` has unit length for every `q`), and every mass
+//! element of the link moves as `v_O + w perp(R c)` with `c` its centre of mass in the link
+//! frame, so the link's share of `d11` is one quadratic form in `v_O = dO/dq` and `w` whose
+//! coefficients (mass, first moment, inertia about `O`) depend on the parameters only. Both
+//! derivatives follow the loop closure through the chain rule, so neither of the classic
+//! mistakes (treating the coupler angle as independent of `q`, or giving every link the crank's
+//! angular velocity) can occur.
 
-use super::kinematics::{dot, sub2, DyadLoop, Kinematics};
+use super::kinematics::{dot, perp, sub2, DyadLoop, Frame, Kinematics};
 use crate::model::Model;
 use crate::sym::diff::Differentiator;
 use crate::sym::{Graph, Id, Node};
@@ -121,29 +125,67 @@ impl Dynamics {
         let mut d11 = g.zero();
         let mut height = g.zero();
         for (k, link) in model.links.iter().enumerate() {
-            let axis = kin.frames[k].axis;
+            if link.masses.is_empty() {
+                continue;
+            }
+            let Frame { origin, axis } = kin.frames[k];
             let du = [dq.diff(g, axis[0]), dq.diff(g, axis[1])];
             let omega = {
                 let a = g.mul(axis[0], du[1]);
                 let b = g.mul(axis[1], du[0]);
                 g.sub(a, b)
             };
-            let omega2 = g.square(omega);
+            // The link's mass, first moment `s` (in its frame) and inertia about its frame's
+            // origin: parameter-only, so constants or folded values.
+            let (mut mass, mut moment, mut inertia) = (g.zero(), [g.zero(); 2], g.zero());
             for (e, m) in link.masses.iter().enumerate() {
-                let p = kin.com_world[k][e];
-                let v = [dq.diff(g, p[0]), dq.diff(g, p[1])];
-                let mass = kin.inputs.value(g, m.mass);
-                let inertia = kin.inputs.value(g, m.inertia);
-                let vx2 = g.square(v[0]);
-                let vy2 = g.square(v[1]);
-                let v2 = g.add(vx2, vy2);
-                let lin = g.mul(mass, v2);
-                let rot = g.mul(inertia, omega2);
-                let term = g.add(lin, rot);
-                d11 = g.add(d11, term);
-                let mh = g.mul(mass, p[1]);
-                height = g.add(height, mh);
+                let c = kin.com_local[k][e];
+                let me = kin.inputs.value(g, m.mass);
+                mass = g.add(mass, me);
+                for axis in 0..2 {
+                    let t = g.mul(me, c[axis]);
+                    moment[axis] = g.add(moment[axis], t);
+                }
+                let ie = kin.inputs.value(g, m.inertia);
+                let c2 = dot(g, c, c);
+                let mc2 = g.mul(me, c2);
+                let about = g.add(ie, mc2);
+                inertia = g.add(inertia, about);
             }
+            // Every element's velocity is `v_O + omega perp(R c)`, `R c = c_x u + c_y perp(u)`:
+            // the sum of `m |v|^2 + I omega^2` is
+            // `M |v_O|^2 + 2 omega (s_x v_O.perp(u) - s_y v_O.u) + I_O omega^2`.
+            let o = kin.points[origin];
+            let vo = [dq.diff(g, o[0]), dq.diff(g, o[1])];
+            let n = perp(g, axis);
+            let lin = {
+                let v2 = dot(g, vo, vo);
+                g.mul(mass, v2)
+            };
+            let cross = {
+                let a = dot(g, vo, n);
+                let b = dot(g, vo, axis);
+                let sa = g.mul(moment[0], a);
+                let sb = g.mul(moment[1], b);
+                let c = g.sub(sa, sb);
+                let two = g.constant(2.0);
+                let w2 = g.mul(two, omega);
+                g.mul(w2, c)
+            };
+            let rot = {
+                let w2 = g.square(omega);
+                g.mul(inertia, w2)
+            };
+            let term = g.add(lin, cross);
+            let term = g.add(term, rot);
+            d11 = g.add(d11, term);
+            // The height of the centre of mass times `M`: `M O_y + (R s)_y`.
+            let mh = g.mul(mass, o[1]);
+            let sx = g.mul(moment[0], axis[1]);
+            let sy = g.mul(moment[1], axis[0]);
+            let rs = g.add(sx, sy);
+            let mh = g.add(mh, rs);
+            height = g.add(height, mh);
         }
         let potential = g.mul(grav, height);
         let gravity = dq.diff(g, potential);

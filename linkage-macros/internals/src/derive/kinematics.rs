@@ -63,7 +63,7 @@ pub struct DyadOffsets {
 }
 
 /// `(-v_y, v_x)`: `v` turned a quarter turn counter-clockwise.
-fn perp(g: &mut Graph, v: [Id; 2]) -> [Id; 2] {
+pub(super) fn perp(g: &mut Graph, v: [Id; 2]) -> [Id; 2] {
     [g.neg(v[1]), v[0]]
 }
 

@@ -146,8 +146,17 @@ impl Graph {
             let c = self.constant(ca + cb);
             return self.mul(c, xa);
         }
-        if ca == cb && self.is_pythagorean(xa, xb) {
-            return self.constant(ca);
+        if ca == cb {
+            if let Some(k) = self.pythagorean(xa, xb) {
+                let c = self.constant(ca);
+                return match k {
+                    None => c,
+                    Some(k) => {
+                        let k2 = self.square(k);
+                        self.mul(c, k2)
+                    }
+                };
+            }
         }
         // Constant + (constant + x) folds the two constants.
         for (k, other) in [(a, b), (b, a)] {
@@ -262,17 +271,30 @@ impl Graph {
     }
 
     /// Whether `{a, b}` is `{cos(u)^2, sin(u)^2}` for one `u`.
-    fn is_pythagorean(&self, a: Id, b: Id) -> bool {
-        let square_of = |id: Id| match self.node(id) {
-            Node::Mul(x, y) if x == y => Some(self.node(x)),
+    /// `(k sin u)^2 + (k cos u)^2 = k^2`, in either order: `Some(None)` where `k` is 1,
+    /// `Some(Some(k))` for any other common factor `k` (a crank tip's velocity, a parameter
+    /// times the crank's sine and cosine).
+    fn pythagorean(&self, a: Id, b: Id) -> Option<Option<Id>> {
+        // `x` as `(k, trig)` with `trig` a sine or cosine.
+        let scaled_trig = |x: Id| match self.node(x) {
+            n @ (Node::Sin(_) | Node::Cos(_)) => Some((None, n)),
+            Node::Mul(p, r) => match (self.node(p), self.node(r)) {
+                (n @ (Node::Sin(_) | Node::Cos(_)), _) => Some((Some(r), n)),
+                (_, n @ (Node::Sin(_) | Node::Cos(_))) => Some((Some(p), n)),
+                _ => None,
+            },
             _ => None,
         };
-        match (square_of(a), square_of(b)) {
-            (Some(Node::Cos(u)), Some(Node::Sin(v))) | (Some(Node::Sin(u)), Some(Node::Cos(v))) => {
-                u == v
-            }
+        let square_of = |id: Id| match self.node(id) {
+            Node::Mul(x, y) if x == y => scaled_trig(x),
+            _ => None,
+        };
+        let ((ka, ta), (kb, tb)) = (square_of(a)?, square_of(b)?);
+        let same_angle = match (ta, tb) {
+            (Node::Cos(u), Node::Sin(v)) | (Node::Sin(u), Node::Cos(v)) => u == v,
             _ => false,
-        }
+        };
+        (same_angle && ka == kb).then_some(ka)
     }
 
     /// Canonical operand order for commutative nodes: constants first, then by id.
@@ -363,5 +385,27 @@ mod tests {
         let (p, r) = (g.add(s2, cy2), g.add(a, c2));
         assert_eq!(g.as_const(p), None);
         assert_eq!(g.as_const(r), None);
+    }
+
+    #[test]
+    fn a_common_factor_of_sine_and_cosine_is_squared_out() {
+        let mut g = Graph::new();
+        let (x, k) = (g.var("x"), g.var("k"));
+        let (s, c) = (g.sin(x), g.cos(x));
+        let (ks, kc) = (g.mul(k, s), g.mul(c, k));
+        let (ks2, kc2) = (g.square(ks), g.square(kc));
+        let k2 = g.square(k);
+        assert_eq!(g.add(kc2, ks2), k2);
+        // `2 (k s)^2 + 2 (k c)^2 = 2 k^2`.
+        let two = g.constant(2.0);
+        let (a, b) = (g.mul(two, ks2), g.mul(two, kc2));
+        let twok2 = g.mul(two, k2);
+        assert_eq!(g.add(a, b), twok2);
+        // Another factor on one side does not simplify.
+        let j = g.var("j");
+        let jc = g.mul(j, c);
+        let jc2 = g.square(jc);
+        let sum = g.add(ks2, jc2);
+        assert!(matches!(g.node(sum), Node::Add(..)));
     }
 }

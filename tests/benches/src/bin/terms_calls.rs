@@ -26,13 +26,14 @@
 
 use linkage_runtime::Linkage;
 use linkage_tests::{casadi, Sweep};
-use models::GaitTrainer;
+use models::{GaitTrainer, GaitTrainerParametric};
 use std::hint::black_box;
 use std::process::ExitCode;
 use std::time::Instant;
 
-/// The implementations, by the name the command line gives them.
-const IMPLS: [&str; 3] = ["casadi", "f64", "f32"];
+/// The implementations, by the name the command line gives them (`parametric`: f64 `terms` of
+/// `GaitTrainerParametric` at its defaults, the GaitTrainer's numbers, folded by `new`).
+const IMPLS: [&str; 4] = ["casadi", "f64", "f32", "parametric"];
 
 /// The sum of d11 over `calls` calls of `which` (one of [`IMPLS`]) at the states of `sweep`.
 fn sum_d11(sweep: &Sweep, which: &str, calls: usize) -> f64 {
@@ -47,6 +48,13 @@ fn sum_d11(sweep: &Sweep, which: &str, calls: usize) -> f64 {
         "f32" => cycle_sum(&sweep.f32, calls, |q, qd| {
             black_box(m.terms(q, qd).unwrap()).d11.into()
         }),
+        "parametric" => {
+            // Behind `black_box`, so that the compiler cannot fold the parameters as constants.
+            let p = black_box(GaitTrainerParametric::default());
+            cycle_sum(&sweep.f64, calls, |q, qd| {
+                black_box(p.terms(q, qd).unwrap()).d11
+            })
+        }
         _ => unreachable!("{which} is checked against IMPLS"),
     }
 }
@@ -62,8 +70,8 @@ fn cycle_sum<S: Copy>(states: &[(S, S)], calls: usize, d11: impl Fn(S, S) -> f64
 }
 
 /// Best and median time per call (ns) of each of [`IMPLS`], over `rounds` interleaved sweeps.
-fn time(sweep: &Sweep, rounds: usize) -> [(f64, f64); 3] {
-    let mut ns = [const { Vec::new() }; 3];
+fn time(sweep: &Sweep, rounds: usize) -> [(f64, f64); IMPLS.len()] {
+    let mut ns = [const { Vec::new() }; IMPLS.len()];
     for _ in 0..rounds {
         for (k, which) in IMPLS.iter().enumerate() {
             let start = Instant::now();
@@ -81,7 +89,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [which, count] = args.as_slice() else {
         eprintln!(
-            "usage: terms_calls casadi|f64|f32 CALLS, or terms_calls time ROUNDS (got {args:?})"
+            "usage: terms_calls casadi|f64|f32|parametric CALLS, or terms_calls time ROUNDS (got {args:?})"
         );
         return ExitCode::FAILURE;
     };
@@ -110,7 +118,7 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     if !IMPLS.contains(&which.as_str()) {
-        eprintln!("terms_calls: {which:?} is none of casadi, f64, f32, time");
+        eprintln!("terms_calls: {which:?} is none of casadi, f64, f32, parametric, time");
         return ExitCode::FAILURE;
     }
     let sum = sum_d11(&sweep, which, count);
