@@ -149,8 +149,8 @@ const EXACT_AT_LEAST: usize = 6;
 /// that times it), and the other 4 ended between 0.8 and 1.3 mm, where the shape fit had
 /// found another four-bar tracing nearly the same curve whose crank angle no drag link within
 /// the link bounds reproduces (its output link at the 50 mm bound). Rounding-level changes
-/// (lanes instead of scalar footplates, another spelling of the kinetic energy) move which
-/// seeds succeed, not how many: 8 of 12 each time measured. So: at least 6 of 12 exact, none
+/// move which seeds succeed more than how many: 9 of 12 before the kinetic energy was written
+/// per link, 8 of 12 after it, and 8 of 12 with the search's footplates in SIMD lanes. So: at least 6 of 12 exact, none
 /// worse than 2 mm, and every reported design of every search within the constraints.
 #[test]
 fn known_six_bars_are_recovered_and_every_reported_design_meets_the_constraints() {
