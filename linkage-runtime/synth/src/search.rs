@@ -43,7 +43,7 @@
 use crate::design::FourBarDesign;
 use crate::driven::Driven;
 use crate::effort::MassModel;
-use crate::evaluate::{check_inputs, evaluate, Evaluation, SynthError};
+use crate::evaluate::{check_inputs, evaluate, timed_footplates, Evaluation, SynthError};
 use crate::Target;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use linkage_sim::{GrashofClass, Side};
@@ -374,12 +374,11 @@ impl<'a> Run<'a> {
                 torque[i] = torque_weight * t.torque(qd, 0.0, self.load[i]);
             }
         } else {
-            let foot = d.footplate_fn();
-            for (i, (&t, p)) in self.target.t.iter().zip(points).enumerate() {
-                let f = foot(d.crank_angle(t, self.period)).ok()?;
-                path[2 * i] = f[0] - p[0];
-                path[2 * i + 1] = f[1] - p[1];
-            }
+            timed_footplates(d, self.target, |i, f| {
+                path[2 * i] = f[0] - points[i][0];
+                path[2 * i + 1] = f[1] - points[i][1];
+            })
+            .ok()?;
         }
         (path.iter().chain(&*torque))
             .all(|v| v.is_finite())

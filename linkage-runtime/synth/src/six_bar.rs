@@ -26,8 +26,10 @@
 //! seeded random drag links, the path four-bar held), where that profile turns exactly once
 //! (on the stride it does not: the shape fit reaches some target points by skipping back
 //! along its curve); then Levenberg-Marquardt on the whole six-bar's timed path error from the
-//! best angle fits and from the four-bar's best timed designs behind seeded random drag links;
-//! a polish of the best and the weighted torque sweep for the front, as for the four-bar. The
+//! best angle fits and, in short runs, from the four-bar's best distinct timed designs behind
+//! many seeded random drag links (most lead nowhere on the stride, so many short runs find more
+//! than a few long ones); a polish of the best and the weighted torque sweep for the front, as
+//! for the four-bar. The
 //! reported design is the one with the smallest timed error of all refined.
 
 use crate::design::FourBarDesign;
@@ -483,11 +485,14 @@ fn turn_sense(profile: &[f64]) -> Option<f64> {
     (turns.abs() == 1.0).then_some(turns)
 }
 
-/// The best timed four-bar designs that also start the six-bar's refinement, each behind
-/// `DRAG_VARIANTS` random drag links.
+/// The best distinct timed four-bar designs that also start the six-bar's refinement, each
+/// behind `DRAG_VARIANTS` random drag links, each refined with LM patience `DRAG_PATIENCE`
+/// (on the stride, seeds 1-10: 6 variants at patience 30 reached 6 mm in 2 of 6 seeds, 48 at
+/// patience 3 in 7 of 10).
 const FOUR_BAR_STARTS: usize = 8;
-const DRAG_VARIANTS: usize = 6;
-/// Shape fits from the best four-bar designs.
+const DRAG_VARIANTS: usize = 48;
+const DRAG_PATIENCE: usize = 3;
+/// Shape fits from the best distinct four-bar designs.
 const SHAPE_STARTS: usize = 16;
 /// Random drag links fitted to the shape fit's profile, and the best of them refined whole.
 const DRAG_STARTS: usize = 48;
@@ -524,7 +529,7 @@ pub fn synthesize_six_bar(
         ..config.clone()
     };
     let four = synthesize(target, load, mass, &four_config, progress)?;
-    let starts: Vec<FourBarDesign> = four.designs.iter().copied().take(SHAPE_STARTS).collect();
+    let starts = distinct(&four.designs, SHAPE_STARTS);
     let shape = minimise_shape(target, config, &starts, config.budget / 10, progress)?;
     let spent = four.evaluations + shape.evaluations;
     progress(&format!(
@@ -588,10 +593,12 @@ pub fn synthesize_six_bar(
         );
     }
     // The best timed four-bars behind random drag links, each offset so that the path
-    // crank is where the four-bar's was at t = 0.
-    for d in four.designs.iter().take(FOUR_BAR_STARTS) {
-        let si = space_of(d.branch, d.sense);
-        for _ in 0..DRAG_VARIANTS {
+    // crank is where the four-bar's was at t = 0; one drag link for each four-bar in turn, so
+    // that a stage that runs out of budget has tried every four-bar alike.
+    let fours = distinct(&four.designs, FOUR_BAR_STARTS);
+    for _ in 0..DRAG_VARIANTS {
+        for d in &fours {
+            let si = space_of(d.branch, d.sense);
             let mut z = spaces[si].path.encode(d);
             z.extend((0..DIM - 10).map(|_| rng.random_range(-PI..PI)));
             let six = spaces[si].decode(&z);
@@ -618,7 +625,7 @@ pub fn synthesize_six_bar(
         if run.stage_done() {
             break;
         }
-        if let Some((_, z)) = refine_timed(&run, &spaces[*si], z, 0.0, 30) {
+        if let Some((_, z)) = refine_timed(&run, &spaces[*si], z, 0.0, DRAG_PATIENCE) {
             push(z, *si, &mut refined);
         }
     }
@@ -675,6 +682,41 @@ pub fn synthesize_six_bar(
         evaluations: spent + run.evaluations.get(),
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The first `n` of `designs` that differ from every one taken before by more than 1 mm in a
+/// pivot or a length, or 1e-3 rad in the arm's angle or the phase, or in branch or sense: the
+/// local stages of a four-bar search end on few designs, each many times over, and duplicate
+/// starts would leave the others untried (on the stride the four-bar's best two designs, one
+/// on each branch, fill the first eight places in turn, depending on the seed).
+fn distinct(designs: &[FourBarDesign], n: usize) -> Vec<FourBarDesign> {
+    let same = |a: &FourBarDesign, b: &FourBarDesign| {
+        let lengths = [
+            (a.crank_pivot[0], b.crank_pivot[0]),
+            (a.crank_pivot[1], b.crank_pivot[1]),
+            (a.rocker_pivot[0], b.rocker_pivot[0]),
+            (a.rocker_pivot[1], b.rocker_pivot[1]),
+            (a.crank, b.crank),
+            (a.coupler, b.coupler),
+            (a.rocker, b.rocker),
+            (a.arm, b.arm),
+        ];
+        let angles = [(a.arm_angle, b.arm_angle), (a.phase, b.phase)];
+        a.branch == b.branch
+            && a.sense == b.sense
+            && lengths.iter().all(|(x, y)| (x - y).abs() <= 1e-3)
+            && angles.iter().all(|(x, y)| wrap(x - y).abs() <= 1e-3)
+    };
+    let mut taken: Vec<FourBarDesign> = Vec::new();
+    for d in designs {
+        if taken.len() == n {
+            break;
+        }
+        if !taken.iter().any(|t| same(t, d)) {
+            taken.push(*d);
+        }
+    }
+    taken
 }
 
 /// `num / den` of what `run` has left.

@@ -1,7 +1,7 @@
 //! The synthesis objective (timed path error of one design over the real stride) through the
-//! generated code, as the search evaluates it (and in SIMD lanes, as the final evaluation
-//! does), against the same objective through the numeric
-//! chain solver on the design's run-time mechanism, in one run; and one whole synthesis.
+//! generated code, one footplate at a time and in SIMD lanes (as the search evaluates it),
+//! against the same objective through the numeric chain solver on the design's run-time
+//! mechanism, in one run; and one whole synthesis.
 //!
 //! `cargo bench -p linkage-benches --bench synthesis`
 
@@ -16,7 +16,7 @@ use linkage_synth::{
 use std::hint::black_box;
 
 /// Sum of squared distances between the design's footplate and the target at constant crank
-/// speed, through the generated code.
+/// speed, through the generated code one state at a time.
 fn generated(design: &FourBarDesign, target: &Target) -> f64 {
     let period = target.period();
     let foot = design.footplate_fn();
@@ -31,8 +31,8 @@ fn generated(design: &FourBarDesign, target: &Target) -> f64 {
         .sum()
 }
 
-/// The same sum with the footplates in SIMD lanes and no heap, as the final evaluation and
-/// the reports compute the path (`evaluate::timed_footplates`).
+/// The same sum with the footplates in SIMD lanes and no heap, as the search computes it
+/// (`evaluate::timed_footplates`).
 fn generated_batch(design: &FourBarDesign, target: &Target) -> f64 {
     let mut sum = 0.0;
     timed_footplates(design, target, |i, f| {
