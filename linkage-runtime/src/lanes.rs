@@ -128,7 +128,9 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn all_finite(self) -> bool {
-                self.0.is_finite().all()
+                // |x| <= MAX, which NaN fails too: `wide`'s `is_finite` compares 64-bit
+                // integers, lane by lane on SSE2.
+                self.0.abs().cmp_le(<$wide>::splat(<$scalar>::MAX)).all()
             }
             #[inline(always)]
             fn all_near(self, target: Self, tolerance: f64) -> bool {
@@ -468,6 +470,10 @@ mod tests {
             assert!(!v(x).all_near(F64x4::lit(1.0), 1.0));
             x[k] = f64::INFINITY;
             assert!(v(x).all_positive() && !v(x).all_finite());
+            x[k] = f64::NEG_INFINITY;
+            assert!(!v(x).all_finite() && !v(x).all_non_negative());
+            x[k] = -f64::MAX;
+            assert!(v(x).all_finite());
             x[k] = 1.5;
             assert!(v(x).all_near(F64x4::lit(1.0), 0.5) && !v(x).all_near(F64x4::lit(1.0), 0.4));
         }
@@ -475,6 +481,10 @@ mod tests {
         assert!(F32x8::new(x).all_positive() && F32x8::new(x).all_finite());
         x[7] = f32::NAN;
         assert!(!F32x8::new(x).all_positive() && !F32x8::new(x).all_finite());
+        x[7] = f32::NEG_INFINITY;
+        assert!(!F32x8::new(x).all_finite());
+        x[7] = f32::MAX;
+        assert!(F32x8::new(x).all_finite());
     }
 
     #[test]
