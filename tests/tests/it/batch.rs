@@ -113,9 +113,9 @@ macro_rules! every_model {
 }
 
 /// The agreement of a lane's terms with the scalar call's, in ulps of each term's largest
-/// magnitude over the states (f64: 2.2e-16, f32: 1.2e-7 per ulp). `wide`'s `sin_cos` is within
+/// magnitude over the states (f64: 2.2e-16, f32: 1.2e-7 per ulp). The lanes' `sin_cos` is within
 /// an ulp or two of the scalar one (`linkage_runtime::lanes`' tests); the models' derivatives
-/// amplify that near their toggles: measured at most 15 ulps over 4001 states, except the
+/// amplify that near their toggles: measured at most 19 ulps over 4001 states, except the
 /// Jansen leg (three dyads in a chain, 8.6 deg from a toggle at its closest): 60 when the
 /// dyads' derivatives differentiated their closed forms, 68.7 since they come from the circle
 /// constraints (the same exact derivatives, another order of roundings; this bound was 64
