@@ -608,7 +608,9 @@ mod tests {
     fn offset_slider_crank_matches_the_closed_form() {
         let m = offset_slider_crank();
         let (r, e, l) = (CRANK, SLIDER_OFFSET, SLIDER_COUPLER);
-        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(512));
+        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(
+            2 * ProptestConfig::default().cases,
+        ));
         runner
             .run(
                 &(-PI..PI, -10.0..10.0f64, -50.0..50.0f64),
@@ -733,7 +735,7 @@ mod tests {
         // dead centre beyond a loop limit): room for that at any `PROPTEST_CASES`.
         #![proptest_config(ProptestConfig {
             max_global_rejects: u32::MAX,
-            ..ProptestConfig::with_cases(256)
+            ..ProptestConfig::default()
         })]
 
         /// Random four-bars of every Grashof class, half the crank angles within 10^-u rad
@@ -779,7 +781,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(512))]
+        #![proptest_config(ProptestConfig::with_cases(2 * ProptestConfig::default().cases))]
 
         /// Velocities and accelerations of every point and link of the prismatic fixtures
         /// against central differences of positions and angles over q: `v = p' qd`,

@@ -508,7 +508,9 @@ mod tests {
         let beta = com[1].atan2(com[0]);
         let io = ic + mass * rc * rc;
         let g = m.gravity;
-        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(512));
+        let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig::with_cases(
+            2 * ProptestConfig::default().cases,
+        ));
         runner
             .run(
                 &(
@@ -1029,7 +1031,7 @@ mod tests {
         // dead centre beyond a loop limit): room for that at any `PROPTEST_CASES`.
         #![proptest_config(ProptestConfig {
             max_global_rejects: u32::MAX,
-            ..ProptestConfig::with_cases(256)
+            ..ProptestConfig::default()
         })]
 
         /// Random four-bars of every Grashof class ([`random_four_bar`]), at crank angles
@@ -1061,8 +1063,6 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
-
         /// At rest without load the torque holds gravity: tau = dP/dq.
         #[test]
         fn static_torque_is_gravity_gradient(q in -PI..PI) {

@@ -318,7 +318,6 @@ macro_rules! model_properties {
             }
 
             proptest! {
-                #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
                 fn dynamics_match_finite_differences(pick in hard_pick(), qd in any_qd()) {
                     let m = $model;
@@ -354,7 +353,6 @@ macro_rules! model_properties {
             use super::*;
             model_properties!(kinematics_and_dynamics, $model);
             proptest! {
-                #![proptest_config(ProptestConfig::with_cases(256))]
                 #[test]
                 fn inverse_kinematics_returns_q(pick in hard_pick()) {
                     let m = $model;
@@ -395,7 +393,7 @@ proptest! {
         // Geometries that assemble nowhere, and dead-centre neighbours beyond a loop limit,
         // are drawn again: room for them at any `PROPTEST_CASES`.
         max_global_rejects: u32::MAX,
-        ..ProptestConfig::with_cases(256)
+        ..ProptestConfig::default()
     })]
     /// Random geometries within +-15 % (Grashof or not) against central differences,
     /// [`FD_MARGIN`] from their loop limits; a geometry whose range is narrower than twice

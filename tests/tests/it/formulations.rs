@@ -97,7 +97,7 @@ proptest! {
         // Random geometries that assemble nowhere, and neighbours of a dead centre past a loop
         // limit, are drawn again: room for them at any `PROPTEST_CASES`.
         max_global_rejects: u32::MAX,
-        ..ProptestConfig::with_cases(256)
+        ..ProptestConfig::default()
     })]
     #[test]
     fn offset_slider_crank_lagrange_equals_newton_euler(s in state()) {

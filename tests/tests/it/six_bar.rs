@@ -30,7 +30,6 @@ linkage! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
     /// Same tolerance and reasoning as `formulations.rs`: both exact, round-off ~1e-13.
     #[test]
     fn lagrange_equals_newton_euler(

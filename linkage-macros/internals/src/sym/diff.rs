@@ -140,7 +140,6 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
         /// Central differences with h = 1e-5 have truncation error f''' h^2 / 6, and f''' of
         /// this function reaches ~1e3 near x = 0 (where the atan2 turns fast): up to ~2e-8;
         /// rounding adds ~eps / h ~ 1e-11. A tolerance of 1e-6 (1 + |f'|) leaves a margin yet
