@@ -67,6 +67,20 @@ pub enum Command {
     Synthesize(synthesize::Args),
 }
 
+/// The options of the subcommands that run a long job from settings (`study`, `synthesize`).
+#[derive(Debug, Default, clap::Args)]
+pub struct JobArgs {
+    /// TOML file overriding any default setting (see --print-config for every key).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<std::path::PathBuf>,
+    /// Print the effective settings as TOML and exit without running anything.
+    #[arg(long)]
+    pub print_config: bool,
+    /// No progress lines on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
 /// A failure of a subcommand.
 #[derive(Debug)]
 pub enum CliError {

@@ -8,7 +8,7 @@
 //! any error no file is written. `summary.csv` and `summary.md` cover the experiments of the
 //! run.
 
-use super::CliError;
+use super::{CliError, JobArgs};
 use linkage_sim::Model;
 use linkage_study::{self as study, ConfigError, Experiment, StudyConfig, StudyError};
 use std::io::Write;
@@ -22,15 +22,8 @@ pub struct Args {
     /// Output directory (created if needed; files are replaced atomically).
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
-    /// TOML file overriding any default setting (see --print-config for every key).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// Print the effective configuration as TOML and exit without running anything.
-    #[arg(long)]
-    pub print_config: bool,
-    /// No progress lines on stderr.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub job: JobArgs,
 }
 
 fn cli_error(e: StudyError) -> CliError {
@@ -44,7 +37,7 @@ fn cli_error(e: StudyError) -> CliError {
 /// then runs the study and prints its summary.
 pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
     let experiments = Experiment::parse_list(&args.experiments).map_err(cli_error)?;
-    let config = match &args.config {
+    let config = match &args.job.config {
         Some(path) => StudyConfig::from_file(path).map_err(|e| match e {
             // The reading and parsing errors name the file; a bad value is named here.
             ConfigError::Invalid { .. } => {
@@ -54,10 +47,18 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         })?,
         None => StudyConfig::default(),
     };
-    if args.print_config {
+    if args.job.print_config {
         out.write_all(config.to_toml().as_bytes())?;
         return Ok(());
     }
-    study::run(model, &config, &experiments, &args.out, !args.quiet, out).map_err(cli_error)?;
+    study::run(
+        model,
+        &config,
+        &experiments,
+        &args.out,
+        !args.job.quiet,
+        out,
+    )
+    .map_err(cli_error)?;
     Ok(())
 }

@@ -18,7 +18,7 @@
 mod report;
 pub mod settings;
 
-use super::{CliError, Written};
+use super::{CliError, JobArgs, Written};
 use linkage_sim::{Input, Model};
 use linkage_synth::gait::{GaitRecord, Stride, HEEL_STRIKE_N};
 use linkage_synth::{read_target, SynthError, Target};
@@ -47,15 +47,8 @@ pub struct Args {
     /// the configuration's `budget`).
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_budget)]
     pub budget: Option<usize>,
-    /// TOML file overriding any default setting (see --print-config for every key).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-    /// Print the effective settings as TOML and exit without searching.
-    #[arg(long)]
-    pub print_config: bool,
-    /// No progress lines on stderr.
-    #[arg(long, short)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub job: JobArgs,
     /// The mechanism to synthesize: `four-bar`, or `six-bar` (a Watt II: a drag link driving
     /// the path four-bar's crank, which gives it a varying speed; starts from the four-bar's
     /// search).
@@ -203,7 +196,7 @@ pub fn run(
     args: &Args,
     out: &mut dyn Write,
 ) -> Result<(), CliError> {
-    let mut settings = match &args.config {
+    let mut settings = match &args.job.config {
         Some(path) => Settings::from_file(path).map_err(CliError::Usage)?,
         None => Settings::default(),
     };
@@ -213,7 +206,7 @@ pub fn run(
     if let Some(budget) = args.budget {
         settings.search.budget = budget;
     }
-    if args.print_config {
+    if args.job.print_config {
         out.write_all(settings.to_toml().as_bytes())?;
         return Ok(());
     }
@@ -224,7 +217,7 @@ pub fn run(
         )));
     }
     check_out_dir(&args.out)?;
-    let quiet = args.quiet;
+    let quiet = args.job.quiet;
     let mut note = |line: &str| {
         if !quiet {
             eprintln!("synthesize: {line}");

@@ -618,9 +618,10 @@ mod tests {
             out: "unused".into(),
             seed: None,
             budget: None,
-            config: None,
-            print_config: false,
-            quiet: true,
+            job: crate::JobArgs {
+                quiet: true,
+                ..Default::default()
+            },
             mechanism: super::super::Mechanism::FourBar,
         };
         Problem::new(&args, &Settings::default(), &mut |_| {}).unwrap()
