@@ -810,8 +810,11 @@ pub enum ExportError {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_models::{bar, gait_trainer, ground, FourBarModel, G};
-    use crate::{Along, MassElement, Model, PointDef, Side};
+    use crate::test_models::{
+        block, gait_trainer, linear_rocker, offset_slider_crank, quick_return, FourBarModel, CRANK,
+        G, SLIDER_COUPLER, SLIDER_OFFSET,
+    };
+    use crate::{MassElement, Model, PointDef, Side};
     use std::collections::BTreeMap;
 
     /// One XML element: name, attributes, children.
@@ -1135,25 +1138,11 @@ mod tests {
         ));
     }
 
-    // Hand mechanisms with prismatic joints, and their poses computed directly.
+    // The prismatic fixtures of `test_models`, their poses computed here in closed form (not
+    // by the chain solver the export is otherwise checked against).
 
     fn point(name: &'static str, kind: PointKind) -> PointDef {
         PointDef { name, kind }
-    }
-
-    fn mass(mass: f64, com: [f64; 2], inertia: f64) -> Vec<MassElement> {
-        vec![MassElement { mass, com, inertia }]
-    }
-
-    fn block(name: &'static str, at: usize, guide: Guide, masses: Vec<MassElement>) -> LinkDef {
-        LinkDef {
-            name,
-            points: vec![at],
-            local: vec![[0.0, 0.0]],
-            masses,
-            driven: false,
-            guide: Some(guide),
-        }
     }
 
     fn pose_of(q: f64, points: Vec<[f64; 2]>, link_angles: Vec<f64>) -> PoseBuf<f64> {
@@ -1170,199 +1159,50 @@ mod tests {
         (to[1] - from[1]).atan2(to[0] - from[0])
     }
 
-    /// Offset slider-crank: crank O-B (0.1 m) about O = (0, 0); rail through G = (0, 0.03) at
-    /// 0 rad; coupler B-C (0.35 m); piston block at C on the rail. Points O, B, G, C; links
-    /// crank, coupler, piston.
-    fn slider_crank() -> Mechanism {
-        Mechanism {
-            name: "OffsetSliderCrank",
-            points: vec![
-                ground("O", [0.0, 0.0]),
-                point(
-                    "B",
-                    PointKind::Crank {
-                        pivot: 0,
-                        length: 0.1,
-                    },
-                ),
-                ground("G", [0.0, 0.03]),
-                point(
-                    "C",
-                    PointKind::Slider {
-                        centre: 1,
-                        length: 0.35,
-                        through: 2,
-                        angle: 0.0,
-                        along: Along::Ahead,
-                    },
-                ),
-            ],
-            links: vec![
-                LinkDef {
-                    driven: true,
-                    ..bar(
-                        "crank",
-                        vec![0, 1],
-                        vec![[0.0, 0.0], [0.1, 0.0]],
-                        mass(0.5, [0.05, 0.0], 4e-4),
-                    )
-                },
-                bar(
-                    "coupler",
-                    vec![1, 3],
-                    vec![[0.0, 0.0], [0.35, 0.0]],
-                    mass(0.3, [0.175, 0.0], 3e-3),
-                ),
-                block(
-                    "piston",
-                    3,
-                    Guide::Ground { angle: 0.0 },
-                    mass(0.8, [0.01, -0.005], 2e-4),
-                ),
-            ],
-            footplate: 3,
-            gravity: G,
-        }
-    }
+    /// 2 kg on its point, no inertia: what MuJoCo cannot take as a body.
+    const POINT_MASS: MassElement = MassElement {
+        mass: 2.0,
+        com: [0.0, 0.0],
+        inertia: 0.0,
+    };
 
+    /// [`offset_slider_crank`] at `q`: points O, B, G, C; links crank, coupler, piston.
     fn slider_crank_pose(q: f64) -> PoseBuf<f64> {
-        let b = [0.1 * q.cos(), 0.1 * q.sin()];
-        let dy = 0.03 - b[1];
-        let c = [b[0] + (0.35f64.powi(2) - dy * dy).sqrt(), 0.03];
+        let b = [CRANK * q.cos(), CRANK * q.sin()];
+        let dy = SLIDER_OFFSET - b[1];
+        let c = [
+            b[0] + (SLIDER_COUPLER.powi(2) - dy * dy).sqrt(),
+            SLIDER_OFFSET,
+        ];
         pose_of(
             q,
-            vec![[0.0, 0.0], b, [0.0, 0.03], c],
+            vec![[0.0, 0.0], b, [0.0, SLIDER_OFFSET], c],
             vec![q, angle_of(b, c), 0.0],
         )
     }
 
-    /// Inverted slider-crank (quick return): crank O-B (0.1 m) about O = (0, 0); slotted rocker
-    /// D-E pivoted at D = (0, -0.25) through B, E at 0.5 m along; a block at B sliding in the
-    /// rocker's slot. Points O, B, D, E; links crank, rocker, slide-block.
-    fn quick_return() -> Mechanism {
-        Mechanism {
-            name: "QuickReturn",
-            points: vec![
-                ground("O", [0.0, 0.0]),
-                point(
-                    "B",
-                    PointKind::Crank {
-                        pivot: 0,
-                        length: 0.1,
-                    },
-                ),
-                ground("D", [0.0, -0.25]),
-                point(
-                    "E",
-                    PointKind::Slot {
-                        pivot: 2,
-                        through: 1,
-                        distance: 0.5,
-                    },
-                ),
-            ],
-            links: vec![
-                LinkDef {
-                    driven: true,
-                    ..bar(
-                        "crank",
-                        vec![0, 1],
-                        vec![[0.0, 0.0], [0.1, 0.0]],
-                        mass(0.5, [0.05, 0.0], 4e-4),
-                    )
-                },
-                bar(
-                    "rocker",
-                    vec![2, 3],
-                    vec![[0.0, 0.0], [0.5, 0.0]],
-                    mass(1.2, [0.25, 0.0], 0.025),
-                ),
-                block(
-                    "slide-block",
-                    1,
-                    Guide::Link { link: 1 },
-                    mass(0.2, [0.0, 0.004], 1e-5),
-                ),
-            ],
-            footplate: 3,
-            gravity: G,
-        }
-    }
-
+    /// [`quick_return`] at `q`: points O, B, D, E; links crank, rocker, slider (the block turns
+    /// with the rocker).
     fn quick_return_pose(q: f64) -> PoseBuf<f64> {
-        let b = [0.1 * q.cos(), 0.1 * q.sin()];
+        let b = [CRANK * q.cos(), CRANK * q.sin()];
         let d = [0.0, -0.25];
         let phi = angle_of(d, b);
         let e = [d[0] + 0.5 * phi.cos(), d[1] + 0.5 * phi.sin()];
         pose_of(q, vec![[0.0, 0.0], b, d, e], vec![q, phi, phi])
     }
 
-    /// A linear input driving a rocker: ram R = G + q (1, 0) on a horizontal rail from
-    /// G = (0, 0); coupler R-C (0.3 m); rocker D-C (0.25 m) from D = (0.2, 0.3), C on the left of
-    /// R -> D. Points G, R, D, C; links ram, coupler, rocker.
-    fn linear_rocker() -> Mechanism {
-        Mechanism {
-            name: "LinearRocker",
-            points: vec![
-                ground("G", [0.0, 0.0]),
-                point(
-                    "R",
-                    PointKind::Linear {
-                        pivot: 0,
-                        angle: 0.0,
-                    },
-                ),
-                ground("D", [0.2, 0.3]),
-                point(
-                    "C",
-                    PointKind::Dyad {
-                        a: 1,
-                        length_a: 0.3,
-                        b: 2,
-                        length_b: 0.25,
-                        side: Side::Left,
-                    },
-                ),
-            ],
-            links: vec![
-                LinkDef {
-                    driven: true,
-                    ..block(
-                        "ram",
-                        1,
-                        Guide::Ground { angle: 0.0 },
-                        mass(2.0, [0.0, 0.0], 0.0),
-                    )
-                },
-                bar(
-                    "coupler",
-                    vec![1, 3],
-                    vec![[0.0, 0.0], [0.3, 0.0]],
-                    mass(0.4, [0.15, 0.0], 3e-3),
-                ),
-                bar(
-                    "rocker",
-                    vec![2, 3],
-                    vec![[0.0, 0.0], [0.25, 0.0]],
-                    mass(0.6, [0.125, 0.0], 3.1e-3),
-                ),
-            ],
-            footplate: 3,
-            gravity: G,
-        }
-    }
-
+    /// [`linear_rocker`] at `q` (m): points G, R, D, C; links ram, coupler, rocker.
     fn linear_rocker_pose(q: f64) -> PoseBuf<f64> {
-        let (r, d) = ([q, 0.0], [0.2, 0.3]);
+        let (r, d) = ([q, 0.0], [0.35, 0.2]);
         let (la, lb) = (0.3, 0.25);
         let v = [d[0] - r[0], d[1] - r[1]];
         let dist = v[0].hypot(v[1]);
         let a = (la * la - lb * lb + dist * dist) / (2.0 * dist);
         let h = (la * la - a * a).sqrt();
         let (ux, uy) = (v[0] / dist, v[1] / dist);
-        // Left of R -> D: + h times the normal (-uy, ux).
-        let c = [r[0] + a * ux - h * uy, r[1] + a * uy + h * ux];
-        assert!(v[0] * (c[1] - r[1]) - v[1] * (c[0] - r[0]) > 0.0);
+        // Right of R -> D: + h times the normal (uy, -ux).
+        let c = [r[0] + a * ux + h * uy, r[1] + a * uy - h * ux];
+        assert!(v[0] * (c[1] - r[1]) - v[1] * (c[0] - r[0]) < 0.0);
         pose_of(
             q,
             vec![[0.0, 0.0], r, d, c],
@@ -1549,9 +1389,46 @@ mod tests {
         (root, frames, parent)
     }
 
+    /// The closed-form poses these tests export are the fixtures' (the chain solver's points
+    /// and link angles), so that an export is checked against the mechanism, not against a
+    /// pose that merely agrees with itself.
+    #[test]
+    fn the_closed_form_poses_are_the_chain_solvers() {
+        type PoseAt = fn(f64) -> PoseBuf<f64>;
+        let cases: [(Mechanism, PoseAt, &[f64]); 3] = [
+            (
+                offset_slider_crank(),
+                slider_crank_pose,
+                &[0.0, 0.9, 2.0, -2.8],
+            ),
+            (quick_return(), quick_return_pose, &[0.0, 1.2, 3.0, -1.9]),
+            (
+                linear_rocker(),
+                linear_rocker_pose,
+                &[-0.05, 0.0, 0.1, 0.15],
+            ),
+        ];
+        for (mech, pose, qs) in cases {
+            for &q in qs {
+                let (want, got) = (crate::chain::solve(&mech, q, 0.0, 0.0).unwrap(), pose(q));
+                for (p, w) in got.points.iter().zip(&want.points) {
+                    let d = (p[0] - w.pos[0]).hypot(p[1] - w.pos[1]);
+                    assert!(d < 1e-12, "{} at {q}: {p:?}", mech.name);
+                }
+                for (a, w) in got.link_angles.iter().zip(&want.links) {
+                    assert!(
+                        angle_diff(*a, w.angle).abs() < 1e-12,
+                        "{} at {q}",
+                        mech.name
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn an_offset_slider_crank_exports_its_piston_on_a_slide_along_the_rail() {
-        let mech = slider_crank();
+        let mech = offset_slider_crank();
         for q in [0.0, 0.9, 2.0, -2.8] {
             let (root, _, parent) = check_export(&mech, &slider_crank_pose(q));
             assert_eq!(parent["crank"], "world");
@@ -1602,9 +1479,9 @@ mod tests {
             let (root, frames, parent) = check_export(&mech, &quick_return_pose(q));
             assert_eq!(parent["crank"], "world");
             assert_eq!(parent["rocker"], "world");
-            assert_eq!(parent["slide-block"], "rocker");
+            assert_eq!(parent["slider"], "rocker");
             // The block turns with the rocker.
-            assert!(angle_diff(frames["slide-block"].1, frames["rocker"].1).abs() < 1e-15);
+            assert!(angle_diff(frames["slider"].1, frames["rocker"].1).abs() < 1e-15);
             let connects = root.find("connect");
             assert_eq!(connects.len(), 1);
             assert_eq!(
@@ -1613,20 +1490,22 @@ mod tests {
                     connects[0].attr("body1"),
                     connects[0].attr("body2")
                 ),
-                ("B", "crank", "slide-block")
+                ("B", "crank", "slider")
             );
             let slide = root
                 .find("joint")
                 .into_iter()
                 .find(|j| j.attr("type") == "slide")
                 .unwrap();
-            assert_eq!(slide.attr("name"), "slide_slide-block");
+            assert_eq!(slide.attr("name"), "slide_slider");
         }
     }
 
     #[test]
     fn a_linear_input_exports_as_a_slide_whose_qpos_is_q_in_metres() {
-        let mech = linear_rocker();
+        // The ram a point mass (no inertia, its centre on its point), which MuJoCo cannot take.
+        let mut mech = linear_rocker();
+        mech.links[0].masses = vec![POINT_MASS];
         assert_eq!(mech.input(), Input::Prismatic);
         for q in [-0.05, 0.0, 0.1, 0.15] {
             let pose = linear_rocker_pose(q);
@@ -1651,7 +1530,7 @@ mod tests {
 
     #[test]
     fn a_massless_block_is_refused_with_its_name() {
-        let mut mech = slider_crank();
+        let mut mech = offset_slider_crank();
         mech.links[2].masses.clear();
         let err = to_mjcf(&mech, &slider_crank_pose(0.4)).unwrap_err();
         assert!(
@@ -1664,7 +1543,7 @@ mod tests {
     #[test]
     fn blocks_off_their_guides_and_misbuilt_inputs_are_refused() {
         // A block whose frame in the pose is not along its rail.
-        let mech = slider_crank();
+        let mech = offset_slider_crank();
         let mut pose = slider_crank_pose(0.5);
         pose.link_angles[2] = 0.1;
         assert!(matches!(
@@ -1688,7 +1567,7 @@ mod tests {
             Err(MjcfError::Block { .. })
         ));
         // A block with two points, a block guided by a link carrying its point.
-        let mut two = slider_crank();
+        let mut two = offset_slider_crank();
         two.links[2].points.push(1);
         two.links[2].local.push([0.1, 0.0]);
         assert!(matches!(spanning_tree(&two), Err(MjcfError::Block { .. })));
@@ -1710,7 +1589,7 @@ mod tests {
             Err(MjcfError::NoInput(_))
         ));
         // A block on a rail pinned to nothing is one degree of freedom too many.
-        let mut extra = slider_crank();
+        let mut extra = offset_slider_crank();
         extra.points.push(point(
             "K",
             PointKind::Dyad {
@@ -1721,9 +1600,10 @@ mod tests {
                 side: Side::Left,
             },
         ));
-        extra
-            .links
-            .push(block("loose", 4, Guide::Ground { angle: 1.0 }, Vec::new()));
+        extra.links.push(LinkDef {
+            masses: Vec::new(),
+            ..block("loose", 4, POINT_MASS, Guide::Ground { angle: 1.0 })
+        });
         assert!(matches!(
             spanning_tree(&extra),
             Err(MjcfError::Mobility {

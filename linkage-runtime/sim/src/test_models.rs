@@ -189,7 +189,7 @@ pub fn bar(
 }
 
 /// A block: one point at the frame origin, in the prismatic joint `guide`.
-fn block(name: &'static str, point: usize, mass: MassElement, guide: Guide) -> LinkDef {
+pub fn block(name: &'static str, point: usize, mass: MassElement, guide: Guide) -> LinkDef {
     LinkDef {
         name,
         points: vec![point],
