@@ -48,7 +48,8 @@ pub enum Command {
     /// The study: experiments E1-E8 (kinematics, planned motion, torque, PD and computed-torque
     /// control, stiffness, gait cycles, force-to-torque map), results under --out.
     Study(study::Args),
-    /// Pose, DH angles and dynamics terms over a range of crank angles, as CSV.
+    /// Pose, DH angles and dynamics terms over a range of crank angles, as CSV (a model without
+    /// a four-bar view: every point instead of the DH angles).
     Table(table::Args),
     /// Both crank angles that put the wrist at a given point.
     Ik(ik::Args),
@@ -166,7 +167,7 @@ pub fn run(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
     })?;
     let model: &dyn Model = model.as_ref();
     match &cli.command {
-        Command::Table(args) => table::run(model, args, out),
+        Command::Table(args) => table::run(model, &cli.model, args, out),
         Command::Ik(args) => ik::run(model, &cli.model, args, out),
         Command::Models => list::run(out),
         Command::Source => source::run(model, out),

@@ -1,11 +1,13 @@
 //! `linkage table`: one CSV row per crank angle with the pose, the DH angles and the dynamics
-//! terms.
+//! terms. A model without a four-bar view (a slider-crank, a quick return) has no DH angles:
+//! its header is `q_deg`, then `<name>x,<name>y` for every point in the model's order, then
+//! `d11,dd11,P,g,Jx,Jy`.
 
 use super::{parse_finite, CliError, Written};
-use linkage_sim::{DhOffsets, FourBar, Model};
+use linkage_sim::{DhOffsets, FourBar, Input, Model};
 use std::io::Write;
 
-/// The CSV header, in output order.
+/// The CSV header of a four-bar's table, in output order.
 pub const HEADER: &str =
     "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4,theta2_dh_deg,theta4_dh_deg,d11,dd11,P,g,Jx,Jy";
 
@@ -88,53 +90,85 @@ fn no_closure(q_deg: f64, e: linkage_sim::LinkageError) -> CliError {
     CliError::Failed(format!("at q = {q_deg} deg: {e}"))
 }
 
-/// Writes the table of `model` for `args` to `out`.
+/// What a row of the table shows besides `q` and the terms.
+enum Columns {
+    /// The crank tip, wrist and footplate, the link angles and the DH angles.
+    FourBar(FourBar, DhOffsets),
+    /// Every point.
+    Points,
+}
+
+/// The columns of `model` (`--model model_name`)'s table: a four-bar's, or every point's; a
+/// linear input has no crank angles to tabulate.
+fn columns(model: &dyn Model, model_name: &str) -> Result<Columns, CliError> {
+    if model.input() == Input::Prismatic {
+        return Err(CliError::Usage(format!(
+            "--model {model_name}: {} is driven by a linear input (m); the table's --from, --to and --step are crank angles (deg)",
+            model.name()
+        )));
+    }
+    match FourBar::from_model(model) {
+        Ok(_) => geometry(model).map(|(f, o)| Columns::FourBar(f, o)),
+        Err(_) => Ok(Columns::Points),
+    }
+}
+
+/// Writes the table of `model` (`--model model_name`) for `args` to `out`.
 ///
 /// Every angle is checked first, so a crank angle at which the loop cannot close fails the
 /// command (naming that angle) before any row is written.
-pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), CliError> {
+pub fn run(
+    model: &dyn Model,
+    model_name: &str,
+    args: &Args,
+    out: &mut dyn Write,
+) -> Result<(), CliError> {
     let qs = grid(&args.from, &args.to, &args.step)?;
-    let (four_bar, offsets) = geometry(model)?;
+    let columns = columns(model, model_name)?;
     for &q_deg in &qs {
         model
             .pose(q_deg.to_radians())
             .map_err(|e| no_closure(q_deg, e))?;
     }
-    writeln!(out, "{HEADER}")?;
+    match &columns {
+        Columns::FourBar(..) => writeln!(out, "{HEADER}")?,
+        Columns::Points => {
+            let points: Vec<String> = model
+                .point_names()
+                .iter()
+                .map(|n| format!("{n}x,{n}y"))
+                .collect();
+            writeln!(out, "q_deg,{},d11,dd11,P,g,Jx,Jy", points.join(","))?;
+        }
+    }
     for &q_deg in &qs {
         let q = q_deg.to_radians();
         let pose = model.pose(q).map_err(|e| no_closure(q_deg, e))?;
         let terms = model.terms(q, 0.0).map_err(|e| no_closure(q_deg, e))?;
-        let o1 = pose.points[four_bar.crank_tip];
-        let o2 = pose.points[four_bar.wrist];
-        let o3 = pose.points[four_bar.footplate];
-        let (phi2, phi4) = four_bar.angles(&pose);
-        let [theta2, theta4] = four_bar.dh_angles_deg(&pose, &offsets);
-        let row = [
-            q_deg,
-            o1[0],
-            o1[1],
-            o2[0],
-            o2[1],
-            o3[0],
-            o3[1],
-            phi2,
-            phi4,
-            theta2,
-            theta4,
+        let mut row = vec![q_deg];
+        match &columns {
+            Columns::FourBar(four_bar, offsets) => {
+                for p in [four_bar.crank_tip, four_bar.wrist, four_bar.footplate] {
+                    row.extend(pose.points[p]);
+                }
+                let (phi2, phi4) = four_bar.angles(&pose);
+                row.extend([phi2, phi4]);
+                row.extend(four_bar.dh_angles_deg(&pose, offsets));
+            }
+            Columns::Points => row.extend(pose.points.iter().flatten()),
+        }
+        row.extend([
             terms.d11,
             terms.dd11,
             terms.potential,
             terms.g,
             terms.jacobian[0],
             terms.jacobian[1],
-        ];
-        let mut first = true;
-        for v in row {
-            if !first {
+        ]);
+        for (k, &v) in row.iter().enumerate() {
+            if k > 0 {
                 out.write_all(b",")?;
             }
-            first = false;
             write_number(out, v)?;
         }
         out.write_all(b"\n")?;

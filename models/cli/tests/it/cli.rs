@@ -154,6 +154,50 @@ fn every_model_tabulates() {
     }
 }
 
+/// A model without a four-bar view tabulates every point: the header names them in the
+/// model's order, each row's points are `pose`'s and its terms `terms`'s, to the bit.
+#[test]
+fn slider_models_tabulate_every_point() {
+    use linkage_runtime::Linkage;
+    let text = stdout(&["--model", "offset-slider-crank", "table", "--step", "30"]);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("q_deg,Ox,Oy,Gx,Gy,Bx,By,Cx,Cy,d11,dd11,P,g,Jx,Jy")
+    );
+    let m = models::OffsetSliderCrank;
+    let mut rows = 0;
+    for line in lines {
+        let r: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        let q = r[0].to_radians();
+        let pose = m.pose(q).unwrap();
+        let points: Vec<f64> = pose.points.iter().flatten().copied().collect();
+        assert_eq!(r[1..9], points[..], "{line}");
+        let t = m.terms(q, 0.0).unwrap();
+        let terms = [
+            t.d11,
+            t.dd11,
+            t.potential,
+            t.g,
+            t.jacobian[0],
+            t.jacobian[1],
+        ];
+        assert_eq!(r[9..], terms[..], "{line}");
+        rows += 1;
+    }
+    assert_eq!(rows, 13);
+    for model in ["quick-return", "crank-disc"] {
+        let text = stdout(&["--model", model, "table", "--step", "90"]);
+        assert_eq!(text.lines().count(), 6, "{model}: {text}");
+    }
+    // A linear input has no crank angles to tabulate.
+    let err = fails(&["--model", "linear-rocker", "table"]);
+    assert!(
+        err.contains("--model linear-rocker: LinearRocker is driven by a linear input"),
+        "{err}"
+    );
+}
+
 #[test]
 fn ik_round_trip() {
     for r in table(&["table", "--step", "30"]) {
