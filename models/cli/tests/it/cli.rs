@@ -1,27 +1,10 @@
 //! Integration tests of the `linkage` command-line program.
 
+use crate::run::{linkage, stdout};
 use linkage_sim::Input;
-use std::process::{Command, Output};
 
 const HEADER: &str =
     "q_deg,O1x,O1y,O2x,O2y,O3x,O3y,phi2,phi4,theta2_dh_deg,theta4_dh_deg,d11,dd11,P,g,Jx,Jy";
-
-fn linkage(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linkage"))
-        .args(args)
-        .output()
-        .expect("the linkage binary runs")
-}
-
-fn stdout(args: &[&str]) -> String {
-    let out = linkage(args);
-    assert!(
-        out.status.success(),
-        "linkage {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn fails(args: &[&str]) -> String {
     let out = linkage(args);

@@ -3,5 +3,6 @@
 
 mod cli;
 mod finite;
+mod run;
 mod study;
 mod synthesize;

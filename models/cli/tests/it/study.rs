@@ -1,6 +1,7 @@
 //! The study (SPEC section 4) on the real `GaitTrainer`: the experiments' numbers, and the
 //! `linkage study` command's files, errors and exit codes.
 
+use crate::run::{linkage, stdout};
 use linkage_sim::{
     dead_centres, simulate, Constant, LogSample, Model, NoForce, SimConfig, ZeroTorque,
 };
@@ -8,7 +9,6 @@ use linkage_study::report::{read_csv, Table};
 use linkage_study::{compute, Computed, Context, Experiment, StudyConfig};
 use models::GaitTrainer;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn study(experiments: &[Experiment], config: &StudyConfig) -> Computed {
     compute(&GaitTrainer, config, experiments, false).expect("the study runs")
@@ -26,27 +26,9 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-fn linkage(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linkage"))
-        .args(args)
-        .output()
-        .expect("the linkage binary runs")
-}
-
-/// Runs `linkage` expecting success; its stdout.
-fn linkage_ok(args: &[&str]) -> String {
-    let out = linkage(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 /// `linkage --model MODEL study -q --out DIR`, expecting success; its stdout.
 fn quiet_study(model: &str, dir: &Path) -> String {
-    linkage_ok(&[
+    stdout(&[
         "--model",
         model,
         "study",
@@ -645,7 +627,7 @@ fn the_study_command_writes_every_result() {
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
 
     // A second run replaces the files in place.
-    linkage_ok(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
+    crate::run::stdout(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
     assert_eq!(listing(&dir).len(), names.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -655,7 +637,7 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     let dir = scratch("alone");
     let cfg = dir.with_extension("toml");
     std::fs::write(&cfg, "[e7]\ncycle_time = 1.2\n[load]\nfy = -500.0\n").unwrap();
-    linkage_ok(&[
+    stdout(&[
         "study",
         "E7",
         "-q",
@@ -691,7 +673,7 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
         assert!((load[k] - free[k] - 500.0 * jy).abs() < 1e-9);
     }
     // --print-config shows the effective settings.
-    let text = linkage_ok(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
+    let text = stdout(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
     assert!(
         text.contains("cycle_time = 1.2")
             && text.contains("kp_high = 10000")

@@ -1,17 +1,10 @@
 //! `linkage synthesize`, run as a program: its files, their consistency, its errors.
 
+use crate::run::{linkage, succeeds};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 /// A small budget: the files and their consistency do not depend on how good the design is.
 const BUDGET: &str = "1500";
-
-fn linkage(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_linkage"))
-        .args(args)
-        .output()
-        .expect("the linkage binary runs")
-}
 
 /// A fresh directory under the system temp dir (not created), removed on drop.
 struct Scratch(PathBuf);
@@ -43,16 +36,6 @@ impl Drop for Scratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-fn succeeds(args: &[&str]) -> Output {
-    let out = linkage(args);
-    assert!(
-        out.status.success(),
-        "linkage {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
 }
 
 /// Runs `args`, expects a usage error (exit 2) and returns stderr.
