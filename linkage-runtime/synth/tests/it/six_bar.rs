@@ -42,23 +42,10 @@ fn known(branch: Side, sense: f64) -> SixBarDesign {
     }
 }
 
-/// The target a design traces in one period of 1.2 s, 60 samples, and a load.
+/// The target a design traces in one period of 1.2 s ([`common::traced`]), with a load of
+/// -150 + 50 cos N.
 fn target_of(d: &SixBarDesign) -> (Target, Vec<[f64; 2]>) {
-    let n = 60;
-    let t: Vec<f64> = (0..n).map(|k| 1.2 * k as f64 / n as f64).collect();
-    let points = t
-        .iter()
-        .map(|&t| d.footplate(d.crank_angle(t, 1.2)).unwrap())
-        .collect();
-    let load = (0..n)
-        .map(|k| {
-            [
-                20.0 * (k as f64).sin(),
-                -150.0 + 50.0 * (0.1 * k as f64).cos(),
-            ]
-        })
-        .collect();
-    (Target { t, points }, load)
+    common::traced(d, |c| -150.0 + 50.0 * c)
 }
 
 /// The angle at `at` between the directions to `a` and `b`, rad in [0, pi].
@@ -150,8 +137,9 @@ const EXACT_AT_LEAST: usize = 6;
 /// found another four-bar tracing nearly the same curve whose crank angle no drag link within
 /// the link bounds reproduces (its output link at the 50 mm bound). Rounding-level changes
 /// move which seeds succeed more than how many: 9 of 12 before the kinetic energy was written
-/// per link, 8 of 12 after it, and 8 of 12 with the search's footplates in SIMD lanes. So: at least 6 of 12 exact, none
-/// worse than 2 mm, and every reported design of every search within the constraints.
+/// per link, 8 of 12 after it, and 8 of 12 with the search's footplates in SIMD lanes. So: at
+/// least 6 of 12 exact, none worse than 2 mm, and every reported design of every search within
+/// the constraints.
 #[test]
 fn known_six_bars_are_recovered_and_every_reported_design_meets_the_constraints() {
     let mut exact = Vec::new();

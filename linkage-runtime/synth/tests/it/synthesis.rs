@@ -78,23 +78,10 @@ fn known() -> Vec<FourBarDesign> {
     ]
 }
 
-/// The target a design traces in one period of 1.2 s, 60 samples, with a load.
+/// The target a design traces in one period of 1.2 s ([`common::traced`]), with a load of
+/// -100 - 50 cos N.
 fn target_of(d: &FourBarDesign) -> (Target, Vec<[f64; 2]>) {
-    let n = 60;
-    let t: Vec<f64> = (0..n).map(|k| 1.2 * k as f64 / n as f64).collect();
-    let points = t
-        .iter()
-        .map(|&t| d.footplate(d.crank_angle(t, 1.2)).unwrap())
-        .collect();
-    let load = (0..n)
-        .map(|k| {
-            [
-                20.0 * (k as f64).sin(),
-                -100.0 - 50.0 * (0.1 * k as f64).cos(),
-            ]
-        })
-        .collect();
-    (Target { t, points }, load)
+    common::traced(d, |c| -100.0 - 50.0 * c)
 }
 
 fn run(target: &Target, load: &[[f64; 2]], budget: usize, seed: u64) -> SearchResult {

@@ -1,10 +1,11 @@
-//! What the synthesis tests share: the constraints of a four-bar recomputed independently, and
-//! an emitted `linkage!` entry read back through the macro's own parser and derivation.
+//! What the synthesis tests share: the constraints of a four-bar recomputed independently, an
+//! emitted `linkage!` entry read back through the macro's own parser and derivation, and the
+//! target a known design traces.
 
 use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
 use linkage_sim::{FourBar, GrashofClass, Terms};
 use linkage_synth::search::feasible;
-use linkage_synth::{FourBarDesign, MassModel, SearchConfig};
+use linkage_synth::{Driven, FourBarDesign, MassModel, SearchConfig, Target};
 use std::f64::consts::{PI, TAU};
 
 /// The law of cosines, written here: Grashof crank-rocker (crank shortest, s + l < p + q) and
@@ -90,4 +91,20 @@ impl Emitted {
         );
         assert!(close(terms.jacobian[0], v[5]) && close(terms.jacobian[1], v[6]));
     }
+}
+
+/// The target `d` traces in one period of 1.2 s, 60 samples, and a load on it: `20 sin k` N
+/// across, `vertical(cos 0.1 k)` N up, at sample `k`.
+pub fn traced(d: &impl Driven, vertical: impl Fn(f64) -> f64) -> (Target, Vec<[f64; 2]>) {
+    let n = 60;
+    let t: Vec<f64> = (0..n).map(|k| 1.2 * k as f64 / n as f64).collect();
+    let foot = d.footplate_fn();
+    let points = t
+        .iter()
+        .map(|&t| foot(d.crank_angle(t, 1.2)).unwrap())
+        .collect();
+    let load = (0..n)
+        .map(|k| [20.0 * (k as f64).sin(), vertical((0.1 * k as f64).cos())])
+        .collect();
+    (Target { t, points }, load)
 }
