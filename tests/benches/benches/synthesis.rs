@@ -15,20 +15,27 @@ use linkage_synth::{
 };
 use std::hint::black_box;
 
-/// Sum of squared distances between the design's footplate and the target at constant crank
-/// speed, through the generated code one state at a time.
-fn generated(design: &FourBarDesign, target: &Target) -> f64 {
+/// `|f - p|^2`.
+fn squared_distance(f: [f64; 2], p: [f64; 2]) -> f64 {
+    (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
+}
+
+/// Sum of squared distances between `footplate(q)` and the target at constant crank speed,
+/// one state at a time.
+fn timed_sum(design: &FourBarDesign, target: &Target, footplate: impl Fn(f64) -> [f64; 2]) -> f64 {
     let period = target.period();
-    let foot = design.footplate_fn();
     target
         .t
         .iter()
         .zip(&target.points)
-        .map(|(&t, p)| {
-            let f = foot(design.crank_angle(t, period)).unwrap();
-            (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
-        })
+        .map(|(&t, &p)| squared_distance(footplate(design.crank_angle(t, period)), p))
         .sum()
+}
+
+/// [`timed_sum`] through the generated code.
+fn generated(design: &FourBarDesign, target: &Target) -> f64 {
+    let foot = design.footplate_fn();
+    timed_sum(design, target, |q| foot(q).unwrap())
 }
 
 /// The same sum with the footplates in SIMD lanes and no heap, as the search computes it
@@ -36,27 +43,18 @@ fn generated(design: &FourBarDesign, target: &Target) -> f64 {
 fn generated_batch(design: &FourBarDesign, target: &Target) -> f64 {
     let mut sum = 0.0;
     timed_footplates(design, target, |i, f| {
-        let p = target.points[i];
-        sum += (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2);
+        sum += squared_distance(f, target.points[i]);
     })
     .unwrap();
     sum
 }
 
-/// The same sum through `linkage_sim::chain::solve` (a right-branch design: no mirroring).
+/// [`timed_sum`] through `linkage_sim::chain::solve` (a right-branch design: no mirroring).
 fn numeric(design: &FourBarDesign, target: &Target, mech: &linkage_sim::Mechanism) -> f64 {
-    let period = target.period();
-    target
-        .t
-        .iter()
-        .zip(&target.points)
-        .map(|(&t, p)| {
-            let st = chain::solve(mech, design.crank_angle(t, period), 0.0, 0.0).unwrap();
-            let f = st.points[mech.footplate].pos;
-            let f = [f[0] + design.crank_pivot[0], f[1] + design.crank_pivot[1]];
-            (f[0] - p[0]).powi(2) + (f[1] - p[1]).powi(2)
-        })
-        .sum()
+    timed_sum(design, target, |q| {
+        let f = chain::solve(mech, q, 0.0, 0.0).unwrap().points[mech.footplate].pos;
+        [f[0] + design.crank_pivot[0], f[1] + design.crank_pivot[1]]
+    })
 }
 
 fn bench(c: &mut Criterion) {
