@@ -75,17 +75,6 @@ pub fn write_number(out: &mut dyn Write, v: f64) -> std::io::Result<()> {
     }
 }
 
-/// The four-bar roles of `model` and its DH offsets (from its pose at q = 0).
-pub fn geometry(model: &dyn Model) -> Result<(FourBar, DhOffsets), CliError> {
-    let four_bar = FourBar::from_model(model).map_err(|e| CliError::Failed(e.to_string()))?;
-    let offsets = four_bar.dh_offsets(model).map_err(|e| {
-        CliError::Failed(format!(
-            "cannot compute the DH offsets from the pose at q = 0: {e}"
-        ))
-    })?;
-    Ok((four_bar, offsets))
-}
-
 fn no_closure(q_deg: f64, e: linkage_sim::LinkageError) -> CliError {
     CliError::Failed(format!("at q = {q_deg} deg: {e}"))
 }
@@ -98,8 +87,8 @@ enum Columns {
     Points,
 }
 
-/// The columns of `model` (`--model model_name`)'s table: a four-bar's, or every point's; a
-/// linear input has no crank angles to tabulate.
+/// The columns of `model` (`--model model_name`)'s table: a four-bar's (its roles and DH
+/// offsets), or every point's; a linear input has no crank angles to tabulate.
 fn columns(model: &dyn Model, model_name: &str) -> Result<Columns, CliError> {
     if model.input() == Input::Prismatic {
         return Err(CliError::Usage(format!(
@@ -107,10 +96,16 @@ fn columns(model: &dyn Model, model_name: &str) -> Result<Columns, CliError> {
             model.name()
         )));
     }
-    match FourBar::from_model(model) {
-        Ok(_) => geometry(model).map(|(f, o)| Columns::FourBar(f, o)),
-        Err(_) => Ok(Columns::Points),
-    }
+    let Ok(four_bar) = FourBar::from_model(model) else {
+        return Ok(Columns::Points);
+    };
+    // The DH offsets, from the pose at q = 0.
+    let offsets = four_bar.dh_offsets(model).map_err(|e| {
+        CliError::Failed(format!(
+            "cannot compute the DH offsets from the pose at q = 0: {e}"
+        ))
+    })?;
+    Ok(Columns::FourBar(four_bar, offsets))
 }
 
 /// Writes the table of `model` (`--model model_name`) for `args` to `out`.
@@ -222,7 +217,9 @@ mod tests {
 
     #[test]
     fn gait_trainer_offsets_match_the_source() {
-        let (g, o) = geometry(&models::GaitTrainer).unwrap();
+        let Ok(Columns::FourBar(g, o)) = columns(&models::GaitTrainer, "gait-trainer") else {
+            panic!("the GaitTrainer is a four-bar");
+        };
         assert_eq!(g.name(g.crank_tip), "O1");
         assert_eq!(g.name(g.wrist), "O2");
         assert_eq!(g.name(g.rocker_pivot), "O4");
