@@ -9,13 +9,12 @@
 //! that vector one at a time in scalar code: each gets the scalar call's result (its own error,
 //! or its terms), and every state of a vector that passed gets its lane's value.
 //!
-//! A lane's value differs from the scalar call's by the rounding of the lanes' `sin_cos`
-//! (`wide`'s algorithm, with cheaper integer steps on SSE2) and `wide`'s `atan2` only, an ulp
-//! or two of std's, which the models' derivatives amplify near their toggles (the README's
-//! section on the generated API gives the measured agreement of `terms`). Arithmetic and square roots are the IEEE operations in both; negation flips the
-//! sign bit, as scalar negation does. So only a state within that rounding of a loop limit (a
-//! guard's value a few ulps from zero) can pass in its lane and fail as a scalar, or the
-//! reverse.
+//! A lane's value is the scalar call's, bit for bit, wherever the code takes no `atan2`: the
+//! sine and cosine are the crate's one kernel (`trig`) in scalars and lanes, arithmetic and
+//! square roots are the IEEE operations in both, and negation flips the sign bit in both.
+//! `atan2` in lanes is `wide`'s, within two ulps of the scalar one. (`terms` and `footplate`
+//! take no `atan2`, so a batch's results are the scalar calls' exactly, and a state passes its
+//! guards in a lane exactly when it passes them as a scalar.)
 
 use crate::{LinkageError, Real, Terms};
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -40,7 +39,7 @@ pub trait PerLane {
 }
 
 macro_rules! lane_vector {
-    ($(#[$doc:meta])* $name:ident, $wide:ty, $scalar:ty, $n:literal, $sin_cos:path) => {
+    ($(#[$doc:meta])* $name:ident, $wide:ty, $scalar:ty, $n:literal) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct $name($wide);
@@ -111,7 +110,7 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                let (s, c) = $sin_cos(self.0);
+                let (s, c) = crate::trig::sin_cos(self.0);
                 (Self(s), Self(c))
             }
             #[inline(always)]
@@ -167,8 +166,7 @@ lane_vector!(
     F64x4,
     wide::f64x4,
     f64,
-    4,
-    sin_cos_f64x4
+    4
 );
 lane_vector!(
     /// Eight `f32` lanes (`wide::f32x8`: one AVX register, or two SSE registers on the x86-64
@@ -176,99 +174,52 @@ lane_vector!(
     F32x8,
     wide::f32x8,
     f32,
-    8,
-    wide::f32x8::sin_cos
+    8
 );
 
-/// The scalar [`Real::sin_cos`] of each lane, out of line: the rare path of [`sin_cos_f64x4`].
-#[cold]
-#[inline(never)]
-fn sin_cos_per_lane(x: wide::f64x4) -> (wide::f64x4, wide::f64x4) {
-    let lanes = x.to_array().map(Real::sin_cos);
-    (
-        wide::f64x4::new(lanes.map(|(s, _)| s)),
-        wide::f64x4::new(lanes.map(|(_, c)| c)),
-    )
-}
-
-/// Arguments up to this size (rad) take [`sin_cos_f64x4`]'s reduction; larger ones, and
-/// non-finite ones, the scalar `sin_cos` lane by lane.
-const SIN_COS_REDUCED: f64 = 1048576.0;
-
-/// The sine and cosine of four lanes: `wide`'s `f64x4::sin_cos` (Agner Fog's algorithm:
-/// `|x|` reduced by the nearest multiple `n` of pi/2 in three parts, Cephes' polynomials on
-/// [-pi/4, pi/4], the quadrant `n mod 4` choosing and signing them), with the quadrant read
-/// from the bits of the rounding sum `|x| 2/pi + 2^52` instead of a float-to-integer
-/// conversion: on the x86-64 baseline (SSE2) `wide` converts lane by lane and emulates the
-/// 64-bit comparisons that pick the quadrant; this is 1.75x faster per vector (15 against
-/// 27 ns, a loop of 1024 vectors), and makes the lanes' `footplate` 18 % faster. Bit for bit
-/// `wide`'s result for `|x| <=` [`SIN_COS_REDUCED`]; beyond it, and for NaN and infinities,
-/// each lane is the scalar [`Real::sin_cos`] (a three-part reduction is exact only while `n`
-/// is small).
-#[inline(always)]
-#[allow(clippy::excessive_precision)] // the constants as Cephes and `wide` write them
-fn sin_cos_f64x4(x: wide::f64x4) -> (wide::f64x4, wide::f64x4) {
-    use wide::{f64x4, i64x4};
-    let xa = x.abs();
-    if !xa.cmp_le(f64x4::splat(SIN_COS_REDUCED)).all() {
-        return sin_cos_per_lane(x);
-    }
-    // Rounding to the nearest integer (ties to even) by adding 2^52: the sum's low mantissa
-    // bits are n.
-    let rounding = f64x4::splat(4503599627370496.0);
-    let sum = xa * f64x4::splat(2.0 / core::f64::consts::PI) + rounding;
-    let n = sum - rounding;
-    let quadrant: i64x4 = bytemuck::cast(sum);
-    // |x| - n pi/2, with pi/2 in three parts (Cody and Waite's reduction).
-    let r = n.mul_neg_add(
-        f64x4::splat(3.06161699786838294307E-17 * 2.0),
-        n.mul_neg_add(
-            f64x4::splat(7.94662735614792836714E-9 * 2.0),
-            n.mul_neg_add(f64x4::splat(7.853981554508209228515625E-1 * 2.0), xa),
-        ),
-    );
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    // c0 + c1 r2 + ... + c5 r2^5, in the order `wide` evaluates it.
-    let poly = |[c0, c1, c2, c3, c4, c5]: [f64; 6]| {
-        let term = |c: f64, d: f64| f64x4::splat(d).mul_add(r2, f64x4::splat(c));
-        term(c2, c3).mul_add(r4, term(c4, c5).mul_add(r8, term(c0, c1)))
+macro_rules! lane_kernel {
+    ($wide:ty, $bits:ty, $scalar:ty, $double:literal) => {
+        impl crate::trig::Kernel for $wide {
+            type Bits = $bits;
+            const DOUBLE: bool = $double;
+            const REDUCED: f64 = <$scalar as crate::trig::Kernel>::REDUCED;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                <$wide>::splat(x as $scalar)
+            }
+            #[inline(always)]
+            fn splat_bits(i: i32) -> $bits {
+                <$bits>::splat(i as _)
+            }
+            #[inline(always)]
+            fn to_bits(self) -> $bits {
+                bytemuck::cast(self)
+            }
+            #[inline(always)]
+            fn from_bits(bits: $bits) -> Self {
+                bytemuck::cast(bits)
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                <$wide>::abs(self)
+            }
+            #[inline(always)]
+            fn all_at_most(self, limit: f64) -> bool {
+                self.cmp_le(<$wide>::splat(limit as $scalar)).all()
+            }
+            /// Each lane's scalar [`Real::sin_cos`].
+            fn platform_sin_cos(self) -> (Self, Self) {
+                let lanes = self.to_array().map(Real::sin_cos);
+                (
+                    <$wide>::new(lanes.map(|(s, _)| s)),
+                    <$wide>::new(lanes.map(|(_, c)| c)),
+                )
+            }
+        }
     };
-    let s = (r * r2).mul_add(
-        poly([
-            -1.66666666666666307295E-1,
-            8.33333333332211858878E-3,
-            -1.98412698295895385996E-4,
-            2.75573136213857245213E-6,
-            -2.50507477628578072866E-8,
-            1.58962301576546568060E-10,
-        ]),
-        r,
-    );
-    let c = r4.mul_add(
-        poly([
-            4.16666666666665929218E-2,
-            -1.38888888888730564116E-3,
-            2.48015872888517045348E-5,
-            -2.75573141792967388112E-7,
-            2.08757008419747316778E-9,
-            -1.13585365213876817300E-11,
-        ]),
-        r2.mul_neg_add(f64x4::splat(0.5), f64x4::splat(1.0)),
-    );
-    // Odd quadrants swap sine and cosine; the sine takes the sign of x and of quadrants 2
-    // and 3, the cosine that of quadrants 1 and 2.
-    let one = i64x4::splat(1);
-    let swap: f64x4 = bytemuck::cast(i64x4::splat(0) - (quadrant & one));
-    let pick = |yes: f64x4, no: f64x4| no ^ ((no ^ yes) & swap);
-    let sin_sign: f64x4 = bytemuck::cast((quadrant << 62) ^ bytemuck::cast::<_, i64x4>(x));
-    let cos_sign: f64x4 = bytemuck::cast(((quadrant + one) & i64x4::splat(2)) << 62);
-    (
-        pick(c, s) ^ (sin_sign & f64x4::splat(-0.0)),
-        pick(s, c) ^ cos_sign,
-    )
 }
+lane_kernel!(wide::f64x4, wide::i64x4, f64, true);
+lane_kernel!(wide::f32x8, wide::i32x8, f32, false);
 
 impl<V: PerLane> PerLane for [V; 2] {
     type Scalar = [V::Scalar; 2];
@@ -335,89 +286,48 @@ mod tests {
         (0..4000).map(|i| core::array::from_fn(|k| (i * 4 + k) as f64 * 1.7e-3 - 13.6))
     }
 
-    /// `wide`'s sine and cosine against the scalar ones `r`: within `eps max(|r|, 1/2)` (one or
-    /// two ulps of `r`; `eps / 2` absolute near the zeros, where both round `x - k pi / 2`).
+    /// Each lane's sine and cosine are the scalar kernel's, bit for bit, in vectors within the
+    /// kernel's range and in vectors with a lane beyond it or not finite (then every lane
+    /// takes the scalar path).
     #[test]
-    fn f64_sin_cos_is_within_an_ulp_of_the_scalar_one() {
-        for x in angles() {
-            let (s, c) = F64x4::new(x).sin_cos();
+    fn sin_cos_lanes_are_the_scalar_ones_bit_for_bit() {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || a.is_nan() && b.is_nan();
+        let check = |x: [f64; 4]| {
+            let (s, c) = Real::sin_cos(F64x4::new(x));
+            let x8: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32 * (1.0 + (k / 4) as f32));
+            let (s8, c8) = Real::sin_cos(F32x8::new(x8));
             for (k, &xk) in x.iter().enumerate() {
                 let (rs, rc) = Real::sin_cos(xk);
-                let (ds, dc) = (s.lane(k) - rs, c.lane(k) - rc);
-                for (d, r) in [(ds, rs), (dc, rc)] {
-                    assert!(d.abs() <= r.abs().max(0.5) * f64::EPSILON, "at {xk}: {d}");
-                }
+                assert!(same(s.lane(k), rs) && same(c.lane(k), rc), "at {xk}");
             }
-        }
-    }
-
-    /// The kernel is `wide`'s algorithm with other integer steps: bit for bit its result, at
-    /// turns of every size up to the reduction's limit, at +-0, tiny values and near odd
-    /// multiples of pi/4 (where the nearest multiple of pi/2 changes).
-    #[test]
-    fn f64_sin_cos_is_wides_bit_for_bit_within_its_range() {
-        let check = |x: [f64; 4]| {
-            let x = wide::f64x4::new(x);
-            let (s, c) = sin_cos_f64x4(x);
-            let (ws, wc) = x.sin_cos();
-            let bits = |v: wide::f64x4| v.to_array().map(f64::to_bits);
-            assert_eq!((bits(s), bits(c)), (bits(ws), bits(wc)), "at {x:?}");
+            for (k, &xk) in x8.iter().enumerate() {
+                let (rs, rc) = Real::sin_cos(xk);
+                let pairs = [(s8.lane(k), rs), (c8.lane(k), rc)];
+                assert!(
+                    pairs.iter().all(|&(v, r)| same(v.into(), r.into())),
+                    "at {xk}"
+                );
+            }
         };
-        let golden = 0.618_033_988_749_895;
-        for i in 0..10_000 {
-            check(core::array::from_fn(|k| {
-                let j = f64::from(4 * i + k as i32);
-                let size = SIN_COS_REDUCED.powf(f64::from((4 * i + k as i32) % 7) / 6.0);
-                (2.0 * (j * golden).fract() - 1.0) * size
-            }));
-        }
+        angles().for_each(check);
+        let edges = (1..2000).map(|k| {
+            let edge = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            [edge, -edge, edge.next_up(), edge.next_down()]
+        });
+        edges.for_each(check);
         check([0.0, -0.0, 1e-300, -5e-324]);
-        check([SIN_COS_REDUCED, -SIN_COS_REDUCED, 1.0, -1.0]);
-        for k in 1..2000 {
-            let edge = f64::from(2 * k - 1) * core::f64::consts::FRAC_PI_4;
-            check([edge, -edge, edge.next_up(), edge.next_down()]);
-        }
-    }
-
-    /// A vector with a lane beyond the reduction's limit, or not finite, is the scalar
-    /// `sin_cos` in every lane.
-    #[test]
-    fn f64_sin_cos_beyond_its_range_is_the_scalar_one() {
         let outside = [
-            SIN_COS_REDUCED.next_up(),
-            -3e6,
+            3e6,
             1e300,
             f64::INFINITY,
             f64::NEG_INFINITY,
             f64::NAN,
+            5000.0,
         ];
         for (k, &far) in outside.iter().enumerate() {
             let mut x = [0.3, -2.0, 7.5, 1e-3];
             x[k % 4] = far;
-            let (s, c) = sin_cos_f64x4(wide::f64x4::new(x));
-            for (i, &xi) in x.iter().enumerate() {
-                let (rs, rc) = Real::sin_cos(xi);
-                for (v, r) in [(s.to_array()[i], rs), (c.to_array()[i], rc)] {
-                    assert!(
-                        v.to_bits() == r.to_bits() || v.is_nan() && r.is_nan(),
-                        "at {xi}"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn f32_sin_cos_is_within_an_ulp_of_the_scalar_one() {
-        for x in angles() {
-            let x: [f32; 8] = core::array::from_fn(|k| x[k % 4] as f32 + (k / 4) as f32 * 0.3);
-            let (s, c) = F32x8::new(x).sin_cos();
-            for (k, &xk) in x.iter().enumerate() {
-                let (rs, rc) = Real::sin_cos(xk);
-                for (v, r) in [(s.lane(k), rs), (c.lane(k), rc)] {
-                    assert!((v - r).abs() <= r.abs().max(0.5) * f32::EPSILON, "at {xk}");
-                }
-            }
+            check(x);
         }
     }
 

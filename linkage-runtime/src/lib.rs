@@ -33,6 +33,7 @@ mod linkage;
 mod mechanism;
 mod pose;
 mod real;
+mod trig;
 
 pub mod control;
 #[cfg(feature = "simd")]

@@ -2,7 +2,9 @@
 //!
 //! Generated functions are generic over [`Real`], so one model serves an `f64` simulation, an
 //! `f32` motor controller and, with `std`, dual numbers (`num_dual::Dual64`) that carry exact
-//! derivatives. Float functions come from std with the `std` feature and from `libm` without.
+//! derivatives. The sine and cosine of floats are the crate's own kernel (`trig`), the same
+//! in lanes; the other float functions come from std with the `std` feature and from `libm`
+//! without.
 
 use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -64,7 +66,7 @@ pub trait Real:
 }
 
 macro_rules! impl_real_for_float {
-    ($t:ty, $sqrt:path, $sin_cos:path, $atan2:path) => {
+    ($t:ty, $sqrt:path, $atan2:path) => {
         impl Real for $t {
             #[inline(always)]
             fn lit(x: f64) -> Self {
@@ -80,7 +82,7 @@ macro_rules! impl_real_for_float {
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                $sin_cos(self)
+                crate::trig::sin_cos(self)
             }
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
@@ -90,13 +92,13 @@ macro_rules! impl_real_for_float {
     };
 }
 #[cfg(feature = "std")]
-impl_real_for_float!(f32, f32::sqrt, f32::sin_cos, f32::atan2);
+impl_real_for_float!(f32, f32::sqrt, f32::atan2);
 #[cfg(feature = "std")]
-impl_real_for_float!(f64, f64::sqrt, f64::sin_cos, f64::atan2);
+impl_real_for_float!(f64, f64::sqrt, f64::atan2);
 #[cfg(not(feature = "std"))]
-impl_real_for_float!(f32, libm::sqrtf, libm::sincosf, libm::atan2f);
+impl_real_for_float!(f32, libm::sqrtf, libm::atan2f);
 #[cfg(not(feature = "std"))]
-impl_real_for_float!(f64, libm::sqrt, libm::sincos, libm::atan2);
+impl_real_for_float!(f64, libm::sqrt, libm::atan2);
 
 #[cfg(feature = "std")]
 impl Real for num_dual::Dual64 {

@@ -1,7 +1,7 @@
 //! Batch evaluation in SIMD lanes (`Linkage::terms_batch`, `Linkage::footplate_batch`) against
-//! the scalar calls, state by state: the same error where the scalar call fails, the same
-//! terms to a few ulps where it succeeds, for every model of the models file, in batches that
-//! mix failing and passing states and of every tail length.
+//! the scalar calls, state by state: bit for bit the same result (the same error where the
+//! scalar call fails, the same terms where it succeeds), for every model of the models file,
+//! in batches that mix failing and passing states and of every tail length.
 
 use linkage_runtime::lanes::Batch;
 use linkage_runtime::{Input, Linkage};
@@ -9,26 +9,6 @@ use models::{
     CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
     OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
 };
-
-/// A scalar with lanes, and its machine epsilon.
-trait Float: Batch + Into<f64> + PartialEq {
-    const EPSILON: f64;
-}
-impl Float for f64 {
-    const EPSILON: f64 = f64::EPSILON;
-}
-impl Float for f32 {
-    const EPSILON: f64 = f32::EPSILON as f64;
-}
-
-/// `|x - y|` in ulps of `scale` (0 where they are equal, even at a zero scale).
-fn ulps_of<S: Float>(x: S, y: S, scale: f64) -> f64 {
-    if x == y {
-        0.0
-    } else {
-        (x.into() - y.into()).abs() / (scale * S::EPSILON)
-    }
-}
 
 /// A deterministic spread of states: `q` over `[lo, hi)`, `qd` over `[-5, 5)`, with a NaN `q`
 /// and an infinite `qd` among them.
@@ -45,55 +25,34 @@ fn states(n: usize, lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     (q, qd)
 }
 
-/// `terms_batch` and `footplate_batch` of `m` at `(q, qd)` against the scalar calls: equal
-/// errors, and every `Ok` value within `ulps` of the term's largest magnitude over the states
-/// (its scale); returns the largest difference found, in those units, and how many states
-/// failed.
-fn compare<L: Linkage, S: Float>(m: &L, q: &[S], qd: &[S], ulps: f64) -> (f64, usize) {
-    let scalar: Vec<_> = q.iter().zip(qd).map(|(&q, &qd)| m.terms(q, qd)).collect();
+/// `terms_batch` and `footplate_batch` of `m` at `(q, qd)` against the scalar calls, state by
+/// state: the same result, bit for bit (the same error, or the same values); returns how many
+/// states failed.
+fn compare<L: Linkage, S: Batch>(m: &L, q: &[S], qd: &[S]) -> usize {
+    // Debug text: it tells every two floats apart but NaNs (an error holds a NaN input), which
+    // `==` would never match.
+    let text = |r: &dyn core::fmt::Debug| format!("{r:?}");
     let mut batch = Vec::new();
     m.terms_batch(q, qd, |r| batch.push(r));
     assert_eq!(batch.len(), q.len());
-    let mut scale = [0.0f64; 12];
-    for t in scalar.iter().flatten() {
-        for (s, v) in scale.iter_mut().zip(t.values()) {
-            *s = s.max(v.into().abs());
-        }
-    }
-    let (mut worst, mut failed) = (0.0f64, 0);
-    for (i, (s, b)) in scalar.iter().zip(&batch).enumerate() {
-        match (s, b) {
-            (Ok(s), Ok(b)) => {
-                for (k, (x, y)) in s.values().into_iter().zip(b.values()).enumerate() {
-                    let d = ulps_of(x, y, scale[k]);
-                    assert!(d <= ulps, "{} state {i} term {k}: {x:?} vs {y:?}", L::NAME);
-                    worst = worst.max(d);
-                }
-            }
-            (Err(s), Err(b)) => {
-                // Debug text: a NaN input's error holds NaN, which `==` never matches.
-                assert_eq!(format!("{s:?}"), format!("{b:?}"), "{} state {i}", L::NAME);
-                failed += 1;
-            }
-            _ => panic!("{} state {i}: scalar {s:?}, batch {b:?}", L::NAME),
-        }
+    let mut failed = 0;
+    for (i, b) in batch.iter().enumerate() {
+        let s = m.terms(q[i], qd[i]);
+        assert_eq!(text(&s), text(b), "{} state {i}", L::NAME);
+        failed += usize::from(s.is_err());
     }
     let mut feet = Vec::new();
     m.footplate_batch(q, |r| feet.push(r));
+    assert_eq!(feet.len(), q.len());
     for (i, f) in feet.iter().enumerate() {
-        match (m.footplate(q[i]), f) {
-            (Ok(s), Ok(b)) => {
-                for k in 0..2 {
-                    let d = ulps_of(s[k], b[k], scale[6 + k]);
-                    assert!(d <= ulps, "{} footplate {i}: {s:?} vs {b:?}", L::NAME);
-                    worst = worst.max(d);
-                }
-            }
-            (Err(s), Err(b)) => assert_eq!(format!("{s:?}"), format!("{b:?}")),
-            (s, b) => panic!("{} footplate {i}: scalar {s:?}, batch {b:?}", L::NAME),
-        }
+        assert_eq!(
+            text(&m.footplate(q[i])),
+            text(f),
+            "{} footplate {i}",
+            L::NAME
+        );
     }
-    (worst, failed)
+    failed
 }
 
 macro_rules! every_model {
@@ -112,16 +71,6 @@ macro_rules! every_model {
     }};
 }
 
-/// The agreement of a lane's terms with the scalar call's, in ulps of each term's largest
-/// magnitude over the states (f64: 2.2e-16, f32: 1.2e-7 per ulp). The lanes' `sin_cos` is within
-/// an ulp or two of the scalar one (`linkage_runtime::lanes`' tests); the models' derivatives
-/// amplify that near their toggles: measured at most 19 ulps over 4001 states, except the
-/// Jansen leg (three dyads in a chain, 8.6 deg from a toggle at its closest): 60 when the
-/// dyads' derivatives differentiated their closed forms, 68.7 since they come from the circle
-/// constraints (the same exact derivatives, another order of roundings; this bound was 64
-/// before that change, and is 128 after it: about twice the worst, room for other samples).
-const ULPS: f64 = 128.0;
-
 /// `q` over a turn and more either side, or over the linear input's stroke and beyond it (the
 /// `LinearRocker` closes for `q` in [-0.162, 0.862] m, so about a fifth of its states fail).
 fn range<L: Linkage>() -> (f64, f64) {
@@ -136,11 +85,8 @@ fn f64_lanes_match_the_scalar_calls() {
     fn check<L: Linkage>(m: &L) {
         let (lo, hi) = range::<L>();
         let (q, qd) = states(4001, lo, hi);
-        let (worst, failed) = compare(m, &q, &qd, ULPS);
-        println!(
-            "{} f64: worst {worst:.1} ulps of scale, {failed} failed",
-            L::NAME
-        );
+        let failed = compare(m, &q, &qd);
+        println!("{} f64: {failed} of 4001 states failed", L::NAME);
     }
     every_model!(check);
 }
@@ -152,11 +98,8 @@ fn f32_lanes_match_the_scalar_calls() {
         let (q, qd) = states(4001, lo, hi);
         let q: Vec<f32> = q.iter().map(|&x| x as f32).collect();
         let qd: Vec<f32> = qd.iter().map(|&x| x as f32).collect();
-        let (worst, failed) = compare(m, &q, &qd, ULPS);
-        println!(
-            "{} f32: worst {worst:.1} ulps of scale, {failed} failed",
-            L::NAME
-        );
+        let failed = compare(m, &q, &qd);
+        println!("{} f32: {failed} of 4001 states failed", L::NAME);
     }
     every_model!(check);
 }
@@ -177,12 +120,12 @@ fn every_length_and_every_mix_of_failing_lanes() {
                 })
                 .collect();
             let qd = vec![1.0; n];
-            let (_, failed) = compare(&m, &q, &qd, ULPS);
+            let failed = compare(&m, &q, &qd);
             let expected = (0..n).filter(|&i| i == bad || (i + bad) % 3 == 0).count();
             assert_eq!(failed, expected, "n = {n}, bad = {bad}");
             let q32: Vec<f32> = q.iter().map(|&x| x as f32).collect();
             let qd32 = vec![1.0f32; n];
-            assert_eq!(compare(&m, &q32, &qd32, ULPS).1, expected);
+            assert_eq!(compare(&m, &q32, &qd32), expected);
         }
     }
 }
@@ -205,13 +148,6 @@ fn the_model_view_batches_too() {
     Linkage::terms_batch(&GaitTrainer, &q, &qd, |r| lanes.push(r));
     let view = generated.terms_batch(&q, &qd);
     assert_eq!(format!("{view:?}"), format!("{lanes:?}"));
-    // Lanes that differ from the scalar calls (here, by rounding) show which path ran.
-    let scalar: Vec<_> = q
-        .iter()
-        .zip(&qd)
-        .map(|(&q, &qd)| Linkage::terms(&GaitTrainer, q, qd))
-        .collect();
-    assert_ne!(format!("{view:?}"), format!("{scalar:?}"));
     let hand: &dyn Model = &FourBarModel::default();
     let one_by_one: Vec<_> = q
         .iter()
