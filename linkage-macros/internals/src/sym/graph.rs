@@ -158,6 +158,15 @@ impl Graph {
                 };
             }
         }
+        // `c x + c y = c (x + y)` and `c x - c y = c (x - y)`: one multiplication instead of
+        // two (the coefficient then meets the next constant factor and folds).
+        if ca.abs() == cb.abs() && ca.abs() != 1.0 {
+            let m = self.constant(cb / ca);
+            let xb = self.mul(m, xb);
+            let sum = self.add(xa, xb);
+            let c = self.constant(ca);
+            return self.mul(c, sum);
+        }
         // Constant + (constant + x) folds the two constants.
         for (k, other) in [(a, b), (b, a)] {
             if let (Some(c1), Node::Add(p, r)) = (self.as_const(k), self.node(other)) {
@@ -366,6 +375,36 @@ mod tests {
         let n1 = g.neg(x);
         let n2 = g.neg(n1);
         assert_eq!(n2, x);
+    }
+
+    #[test]
+    fn a_common_coefficient_is_factored_out_of_a_sum() {
+        let mut g = Graph::new();
+        let (x, y, z) = (g.var("x"), g.var("y"), g.var("z"));
+        let (three, m3) = (g.constant(3.0), g.constant(-3.0));
+        let (tx, ty, mty) = (g.mul(three, x), g.mul(three, y), g.mul(m3, y));
+        // 3x + 3y = 3 (x + y), 3x - 3y = 3 (x - y).
+        let (sum, diff) = (g.add(x, y), g.sub(x, y));
+        let (s, d) = (g.add(tx, ty), g.add(tx, mty));
+        assert_eq!(g.node(s), Node::Mul(three, sum));
+        assert_eq!(g.node(d), Node::Mul(three, diff));
+        // The coefficient meets the next constant factor: 2 (3x + 3y) = 6 (x + y).
+        let (two, six) = (g.constant(2.0), g.constant(6.0));
+        let doubled = g.mul(two, s);
+        assert_eq!(g.node(doubled), Node::Mul(six, sum));
+        // A chain of like coefficients stays one product: 3x + 3y + 3z = 3 (x + y + z).
+        let tz = g.mul(three, z);
+        let whole = g.add(s, tz);
+        let inner = g.add(sum, z);
+        assert_eq!(g.node(whole), Node::Mul(three, inner));
+        // Other coefficients, and the unit ones (negation), are left alone.
+        let four = g.constant(4.0);
+        let fy = g.mul(four, y);
+        let mixed = g.add(tx, fy);
+        assert!(matches!(g.node(mixed), Node::Add(..)));
+        let (nx, ny) = (g.neg(x), g.neg(y));
+        let negated = g.add(nx, ny);
+        assert!(matches!(g.node(negated), Node::Add(..)));
     }
 
     #[test]
