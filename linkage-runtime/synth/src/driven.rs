@@ -12,9 +12,27 @@ pub trait Driven {
     fn footplate_fn(&self) -> impl Fn(f64) -> Result<[f64; 2], LinkageError> + '_;
 
     /// The footplate at every `q[i]`, in order, to `each`: in SIMD lanes through the generated
-    /// `footplate_batch`, with no heap; each result the scalar call's (to a few ulps), each
-    /// error its own.
+    /// `footplate_batch`, with no heap; each result the scalar call's, bit for bit (the
+    /// runtime's lanes and scalars share their arithmetic and sine-cosine kernel), each error
+    /// its own.
     fn footplate_batch(&self, q: &[f64], each: impl FnMut(Result<[f64; 2], LinkageError>));
+
+    /// The footplate at every `q[i]` into `out[i]` ([`Driven::footplate_batch`]; `out` holds
+    /// at least `q.len()`), or the index and error of the first angle at which the linkage
+    /// fails.
+    fn footplates(&self, q: &[f64], out: &mut [[f64; 2]]) -> Result<(), (usize, LinkageError)> {
+        // The callback only stores (small enough to be inlined into the lanes' loop).
+        let (mut k, mut failed) = (0, None);
+        self.footplate_batch(q, |f| {
+            match f {
+                Ok(f) => out[k] = f,
+                Err(source) if failed.is_none() => failed = Some((k, source)),
+                Err(_) => {}
+            }
+            k += 1;
+        });
+        failed.map_or(Ok(()), Err)
+    }
 
     /// Every dynamics term at input crank angle `q` and speed `qd` (the footplate placed in
     /// the target's frame, its Jacobian with respect to `q`), with the bodies of `mass` and the

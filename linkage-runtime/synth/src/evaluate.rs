@@ -133,19 +133,9 @@ pub fn timed_footplates(
         for (q, &t) in q.iter_mut().zip(times) {
             *q = design.crank_angle(t, period);
         }
-        // The batch's callback only stores (small enough to be inlined into the lanes' loop).
-        let (mut k, mut failed) = (0, None);
-        design.footplate_batch(q, |f| {
-            match f {
-                Ok(f) => feet[k] = f,
-                Err(source) if failed.is_none() => failed = Some((k, source)),
-                Err(_) => {}
-            }
-            k += 1;
-        });
-        if let Some((k, source)) = failed {
-            return Err(SynthError::Linkage { q: q[k], source });
-        }
+        design
+            .footplates(q, &mut feet)
+            .map_err(|(k, source)| SynthError::Linkage { q: q[k], source })?;
         for (k, &f) in feet[..times.len()].iter().enumerate() {
             each(c * CHUNK + k, f);
         }
@@ -173,13 +163,12 @@ pub fn nearest_on_curve(
     points: &[[f64; 2]],
 ) -> Result<Vec<(f64, f64)>, SynthError> {
     let step = TAU / SHAPE_GRID as f64;
+    let grid: Vec<f64> = (0..SHAPE_GRID).map(|k| k as f64 * step).collect();
+    let mut curve = vec![[0.0; 2]; SHAPE_GRID];
+    design
+        .footplates(&grid, &mut curve)
+        .map_err(|(k, source)| SynthError::Linkage { q: grid[k], source })?;
     let foot = design.footplate_fn();
-    let curve: Vec<[f64; 2]> = (0..SHAPE_GRID)
-        .map(|k| {
-            let q = k as f64 * step;
-            foot(q).map_err(|source| SynthError::Linkage { q, source })
-        })
-        .collect::<Result<_, _>>()?;
     let mass = MassModel::default();
     let terms_at = design.terms_fn(&mass);
     points

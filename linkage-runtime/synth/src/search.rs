@@ -613,6 +613,9 @@ fn screen(
         .map(|t| ((n as f64 * (t - t0) / run.period).round() as usize) % n)
         .collect();
     let mut starts: Vec<Start> = Vec::new();
+    // The footplate at `n` crank angles over the turn, twice over (so that a window of `n`
+    // starting anywhere in the first turn is contiguous).
+    let turn: Vec<f64> = (0..n).map(|m| TAU * m as f64 / n as f64).collect();
     let mut curve = vec![[0.0; 2]; 2 * n];
     // The correlation over at most 40 of the samples (the shift's score, not the fit's).
     let every = n.div_ceil(40);
@@ -654,17 +657,10 @@ fn screen(
         z[8] = TAU * u[6];
         z[9] = 0.0;
         let d = space.decode(&z);
-        let foot = d.footplate_fn();
-        let mut ok = true;
-        for m in 0..n {
-            match foot(TAU * m as f64 / n as f64) {
-                Ok(f) => (curve[m], curve[m + n]) = (f, f),
-                Err(_) => ok = false,
-            }
-        }
-        if !ok {
+        if d.footplates(&turn, &mut curve[..n]).is_err() {
             continue;
         }
+        curve.copy_within(..n, n);
         let curve = &curve[..];
         for sense in [1.0, -1.0] {
             for m in 0..n {

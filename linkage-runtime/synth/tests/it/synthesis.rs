@@ -193,25 +193,46 @@ fn the_footplate_agrees_with_a_circle_intersection_on_both_branches() {
     }
 }
 
-/// The batch (SIMD lanes) footplate is the scalar one on both branches, to 1e-14 m (64 ulps of
-/// these sub-metre coordinates: `wide`'s `sin_cos` rounds differently), over 73 angles (a tail
-/// of one) with a NaN among them, which gets its own error.
+/// The batch (SIMD lanes) footplate is the scalar one on both branches, bit for bit, over 73
+/// angles (a tail of one) with NaNs among them, which get their own errors; `footplates`
+/// stores the same values and reports the first failing angle's index and error.
 #[test]
 fn the_batch_footplate_is_the_footplate_on_both_branches() {
     for d in known() {
         let mut q: Vec<f64> = (0..73).map(|k| k as f64 * TAU / 72.0 - 1.0).collect();
-        q[9] = f64::NAN;
+        (q[9], q[40]) = (f64::NAN, f64::NAN);
         let mut batch = Vec::new();
         d.footplate_batch(&q, |f| batch.push(f));
         assert_eq!(batch.len(), q.len());
         for (i, (f, &q)) in batch.iter().zip(&q).enumerate() {
-            match (f, d.footplate(q)) {
-                (Ok(a), Ok(b)) => assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-14, "{q}"),
-                (Err(a), Err(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}")),
-                (a, b) => panic!("state {i}: batch {a:?}, scalar {b:?}"),
-            }
-            assert_eq!(f.is_err(), i == 9);
+            assert_eq!(
+                format!("{f:?}"),
+                format!("{:?}", d.footplate(q)),
+                "state {i}"
+            );
+            assert_eq!(f.is_err(), i == 9 || i == 40);
         }
+        let mut out = vec![[0.0; 2]; q.len()];
+        let (k, e) = d.footplates(&q, &mut out).unwrap_err();
+        assert_eq!(
+            (k, format!("{e:?}")),
+            (9, format!("{:?}", d.footplate(q[9]).unwrap_err()))
+        );
+        assert_eq!(
+            out[..9],
+            batch[..9]
+                .iter()
+                .map(|f| *f.as_ref().unwrap())
+                .collect::<Vec<_>>()
+        );
+        d.footplates(&q[10..40], &mut out).unwrap();
+        assert_eq!(
+            out[..30],
+            q[10..40]
+                .iter()
+                .map(|&q| d.footplate(q).unwrap())
+                .collect::<Vec<_>>()
+        );
     }
 }
 
