@@ -159,8 +159,9 @@ impl Graph {
             }
         }
         // `c x + c y = c (x + y)` and `c x - c y = c (x - y)`: one multiplication instead of
-        // two (the coefficient then meets the next constant factor and folds).
-        if ca.abs() == cb.abs() && ca.abs() != 1.0 {
+        // two (the coefficient then meets the next constant factor and folds); `-x - y =
+        // -(x + y)`, whose negation a later difference or product absorbs.
+        if ca.abs() == cb.abs() && (ca.abs() != 1.0 || ca == -1.0 && cb == -1.0) {
             let m = self.constant(cb / ca);
             let xb = self.mul(m, xb);
             let sum = self.add(xa, xb);
@@ -397,14 +398,18 @@ mod tests {
         let whole = g.add(s, tz);
         let inner = g.add(sum, z);
         assert_eq!(g.node(whole), Node::Mul(three, inner));
-        // Other coefficients, and the unit ones (negation), are left alone.
+        // -x - y = -(x + y): the negation then goes into a later difference or product.
+        let (nx, ny) = (g.neg(x), g.neg(y));
+        let negated = g.add(nx, ny);
+        assert_eq!(g.node(negated), Node::Mul(g.constant(-1.0), sum));
+        // Other coefficients, and a difference, are left alone.
         let four = g.constant(4.0);
         let fy = g.mul(four, y);
         let mixed = g.add(tx, fy);
         assert!(matches!(g.node(mixed), Node::Add(..)));
-        let (nx, ny) = (g.neg(x), g.neg(y));
-        let negated = g.add(nx, ny);
-        assert!(matches!(g.node(negated), Node::Add(..)));
+        assert_eq!(g.node(diff), Node::Add(x, ny));
+        let flipped = g.add(nx, y);
+        assert!(matches!(g.node(flipped), Node::Add(..)));
     }
 
     #[test]
