@@ -111,8 +111,15 @@ impl Real for num_dual::Dual64 {
     fn sqrt(self) -> Self {
         num_dual::DualNum::sqrt(&self)
     }
+    /// The real parts from the floats' kernel, so that a dual number's value is the `f64`
+    /// call's bit for bit (and a derivative checked against it sees the same sine and cosine);
+    /// the derivative parts by the chain rule, as `num_dual` writes them.
     fn sin_cos(self) -> (Self, Self) {
-        num_dual::DualNum::sin_cos(&self)
+        let (s, c) = crate::trig::sin_cos(self.re);
+        (
+            num_dual::Dual64::new(s, self.eps * c),
+            num_dual::Dual64::new(c, self.eps * -s),
+        )
     }
     fn atan2(self, x: Self) -> Self {
         num_dual::DualNum::atan2(&self, x)
@@ -130,6 +137,8 @@ mod tests {
         let (s, c) = x.sin_cos();
         assert!((s.eps - 0.3_f64.cos()).abs() < 1e-15);
         assert!((c.eps + 0.3_f64.sin()).abs() < 1e-15);
+        // The values are the f64 kernel's, bit for bit.
+        assert_eq!((s.re, c.re), Real::sin_cos(0.3_f64));
         let r = (x * x + Dual64::lit(1.0)).sqrt();
         assert!((r.eps - 0.3 / (1.09_f64).sqrt()).abs() < 1e-15);
     }
