@@ -182,13 +182,14 @@ pub fn dyad_offsets(
     let lb2 = g.square(lb);
     let diff = g.sub(la2, lb2);
     let half = g.constant(0.5);
-    let t = g.mul(diff, inv);
-    let t = g.mul(half, t);
-    let alpha = g.add(half, t);
-    let r = g.mul(la2, inv);
-    let a2 = g.square(alpha);
+    // In units of |e|^2, so that the root does not wait for the division: `a = alpha |e|^2
+    // = (|e|^2 + la^2 - lb^2) / 2`, `h2 = (beta |e|^2)^2 = la^2 |e|^2 - a^2`.
+    let sum = g.add(d2, diff);
+    let a = g.mul(half, sum);
+    let r = g.mul(la2, d2);
+    let a2 = g.square(a);
     let h2 = g.sub(r, a2);
-    // Where only the point is wanted, touching circles count: `h2 = r - alpha^2` of touching
+    // Where only the point is wanted, touching circles count: `h2 = r - a^2` of touching
     // circles rounds to a few ulps of `r` either side of 0, so it may be down to
     // `TOUCH_ROUNDING r` below 0, and the root is taken of `max(h2, 0) = (h2 + |h2|) / 2`.
     let (tested, root_of) = match meet {
@@ -206,18 +207,21 @@ pub fn dyad_offsets(
         }
         _ => (h2, h2),
     };
-    let beta = g.sqrt(root_of);
+    let root = g.sqrt(root_of);
     guards.push(Guard {
         value: tested,
-        protects: beta,
+        protects: root,
         kind: meet,
         point: point.to_string(),
         reason: "the circles do not cross (they miss, or touch at a toggle)",
     });
-    let one_over_beta = g.div(one, beta);
-    let (beta, one_over_beta) = match side {
-        Side::Left => (beta, one_over_beta),
-        Side::Right => (g.neg(beta), g.neg(one_over_beta)),
+    // 1 / det = 1 / (beta |e|^2) = 1 / root.
+    let one_over_root = g.div(one, root);
+    let alpha = g.mul(a, inv);
+    let beta = g.mul(root, inv);
+    let (beta, one_over_root) = match side {
+        Side::Left => (beta, one_over_root),
+        Side::Right => (g.neg(beta), g.neg(one_over_root)),
     };
     let along = scale2(g, alpha, e);
     let n = perp(g, e);
@@ -227,7 +231,7 @@ pub fn dyad_offsets(
     DyadOffsets {
         from_a,
         from_b,
-        inv_det: g.mul(inv, one_over_beta),
+        inv_det: one_over_root,
     }
 }
 
