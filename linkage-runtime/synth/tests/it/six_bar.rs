@@ -137,8 +137,9 @@ const EXACT_AT_LEAST: usize = 6;
 /// found another four-bar tracing nearly the same curve whose crank angle no drag link within
 /// the link bounds reproduces (its output link at the 50 mm bound). Rounding-level changes
 /// move which seeds succeed more than how many: 9 of 12 before the kinetic energy was written
-/// per link, 8 of 12 after it, 8 of 12 with the search's footplates in SIMD lanes, and 11 of 12
-/// (the other at 0.97 mm) since scalars and lanes share one sine-cosine kernel. So: at
+/// per link, 8 of 12 after it, 8 of 12 with the search's footplates in SIMD lanes, 11 of 12
+/// (the other at 0.97 mm) once scalars and lanes shared one sine-cosine kernel, and 10 of 12
+/// (the others at 1.4e-6 m and 1.0 mm) with the dyad's height in units of `|e|^2`. So: at
 /// least 6 of 12 exact, none worse than 2 mm, and every reported design of every search within
 /// the constraints.
 #[test]
