@@ -177,6 +177,8 @@ lane_vector!(
     8
 );
 
+/// The sine-cosine kernel's operations on a `wide` vector and its integer lanes of the same
+/// width; outside the kernel's range, each lane's scalar `sin_cos`.
 macro_rules! lane_kernel {
     ($wide:ty, $bits:ty, $scalar:ty, $double:literal) => {
         impl crate::trig::Kernel for $wide {

@@ -36,7 +36,9 @@ pub(crate) trait Kernel:
     fn splat(x: f64) -> Self;
     /// An integer in every lane.
     fn splat_bits(i: i32) -> Self::Bits;
+    /// The bits of each lane.
     fn to_bits(self) -> Self::Bits;
+    /// The value whose bits (in each lane) are `bits`.
     fn from_bits(bits: Self::Bits) -> Self;
     /// `|x|`, by clearing the sign bit.
     fn abs(self) -> Self;
@@ -162,6 +164,8 @@ fn cold_sin_cos<T: Kernel>(x: T) -> (T, T) {
     x.platform_sin_cos()
 }
 
+/// The kernel's operations on a float scalar and its bits; outside the kernel's range, the
+/// platform's `sin_cos`.
 macro_rules! scalar_kernel {
     ($t:ty, $bits:ty, $double:literal, $reduced:literal, $sin_cos:path) => {
         impl Kernel for $t {
