@@ -144,16 +144,17 @@ pub(crate) fn sin_cos<T: Kernel>(x: T) -> (T, T) {
     let one = T::splat_bits(1);
     let top = if T::DOUBLE { 62 } else { 30 };
     let swap = T::splat_bits(0) - (quadrant & one);
+    // The bits of `yes` where `swap` is set, else those of `no`.
     let pick = |yes: T, no: T| {
         let no = no.to_bits();
-        T::from_bits(no ^ ((no ^ yes.to_bits()) & swap))
+        no ^ ((no ^ yes.to_bits()) & swap)
     };
     let sign = T::splat_bits(1) << (top + 1);
     let sin_sign = ((quadrant << top) ^ x.to_bits()) & sign;
     let cos_sign = ((quadrant + one) & T::splat_bits(2)) << top;
     (
-        T::from_bits(pick(c, s).to_bits() ^ sin_sign),
-        T::from_bits(pick(s, c).to_bits() ^ cos_sign),
+        T::from_bits(pick(c, s) ^ sin_sign),
+        T::from_bits(pick(s, c) ^ cos_sign),
     )
 }
 

@@ -34,6 +34,36 @@ pub trait Driven {
         failed.map_or(Ok(()), Err)
     }
 
+    /// The footplate at each crank angle of `angles`, in order, to `each(i, footplate)`:
+    /// through [`Driven::footplates`] (SIMD lanes), the angles a chunk at a time on the stack,
+    /// no heap. The error is the first failing angle's, with that angle (`each` has then seen
+    /// the chunks before it).
+    fn footplates_at(
+        &self,
+        angles: impl IntoIterator<Item = f64>,
+        mut each: impl FnMut(usize, [f64; 2]),
+    ) -> Result<(), (f64, LinkageError)> {
+        let mut angles = angles.into_iter();
+        let (mut chunk, mut feet) = ([0.0; CHUNK], [[0.0; 2]; CHUNK]);
+        let mut start = 0;
+        loop {
+            let mut len = 0;
+            for (q, a) in chunk.iter_mut().zip(&mut angles) {
+                (*q, len) = (a, len + 1);
+            }
+            let q = &chunk[..len];
+            self.footplates(q, &mut feet)
+                .map_err(|(k, source)| (q[k], source))?;
+            for (k, &f) in feet[..len].iter().enumerate() {
+                each(start + k, f);
+            }
+            if len < CHUNK {
+                return Ok(());
+            }
+            start += len;
+        }
+    }
+
     /// Every dynamics term at input crank angle `q` and speed `qd` (the footplate placed in
     /// the target's frame, its Jacobian with respect to `q`), with the bodies of `mass` and the
     /// generated model built once, for many states.

@@ -2,7 +2,7 @@
 //! speed), the shape error (the motor may vary its speed), the transmission angle and the motor
 //! effort with the measured load.
 
-use crate::driven::{Driven, CHUNK};
+use crate::driven::Driven;
 use crate::effort::{torque_profile, MassModel, TorqueRow};
 use crate::Target;
 use linkage_sim::LinkageError;
@@ -118,29 +118,18 @@ pub struct Evaluation {
 }
 
 /// The footplate at each target time for the constant crank speed `w = 2 pi / T`, in order,
-/// to `each(i, footplate)`: the samples in SIMD lanes ([`Driven::footplate_batch`]), the
-/// angles a chunk at a time on the stack, no heap. The error is the first sample's at which
-/// the linkage fails (`each` has then seen some samples).
+/// to `each(i, footplate)`, in SIMD lanes with no heap ([`Driven::footplates_at`]). The error
+/// is the first sample's at which the linkage fails (`each` has then seen some samples).
 pub fn timed_footplates(
     design: &impl Driven,
     target: &Target,
-    mut each: impl FnMut(usize, [f64; 2]),
+    each: impl FnMut(usize, [f64; 2]),
 ) -> Result<(), SynthError> {
     let period = target.period();
-    let (mut angles, mut feet) = ([0.0; CHUNK], [[0.0; 2]; CHUNK]);
-    for (c, times) in target.t.chunks(CHUNK).enumerate() {
-        let q = &mut angles[..times.len()];
-        for (q, &t) in q.iter_mut().zip(times) {
-            *q = design.crank_angle(t, period);
-        }
-        design
-            .footplates(q, &mut feet)
-            .map_err(|(k, source)| SynthError::Linkage { q: q[k], source })?;
-        for (k, &f) in feet[..times.len()].iter().enumerate() {
-            each(c * CHUNK + k, f);
-        }
-    }
-    Ok(())
+    let angles = target.t.iter().map(|&t| design.crank_angle(t, period));
+    design
+        .footplates_at(angles, each)
+        .map_err(|(q, source)| SynthError::Linkage { q, source })
 }
 
 /// The footplate at each target time for the constant crank speed ([`timed_footplates`]).
@@ -163,11 +152,12 @@ pub fn nearest_on_curve(
     points: &[[f64; 2]],
 ) -> Result<Vec<(f64, f64)>, SynthError> {
     let step = TAU / SHAPE_GRID as f64;
-    let grid: Vec<f64> = (0..SHAPE_GRID).map(|k| k as f64 * step).collect();
     let mut curve = vec![[0.0; 2]; SHAPE_GRID];
     design
-        .footplates(&grid, &mut curve)
-        .map_err(|(k, source)| SynthError::Linkage { q: grid[k], source })?;
+        .footplates_at((0..SHAPE_GRID).map(|k| k as f64 * step), |k, f| {
+            curve[k] = f
+        })
+        .map_err(|(q, source)| SynthError::Linkage { q, source })?;
     let foot = design.footplate_fn();
     let mass = MassModel::default();
     let terms_at = design.terms_fn(&mass);

@@ -615,7 +615,6 @@ fn screen(
     let mut starts: Vec<Start> = Vec::new();
     // The footplate at `n` crank angles over the turn, twice over (so that a window of `n`
     // starting anywhere in the first turn is contiguous).
-    let turn: Vec<f64> = (0..n).map(|m| TAU * m as f64 / n as f64).collect();
     let mut curve = vec![[0.0; 2]; 2 * n];
     // The correlation over at most 40 of the samples (the shift's score, not the fit's).
     let every = n.div_ceil(40);
@@ -657,10 +656,11 @@ fn screen(
         z[8] = TAU * u[6];
         z[9] = 0.0;
         let d = space.decode(&z);
-        if d.footplates(&turn, &mut curve[..n]).is_err() {
+        let turn = (0..n).map(|m| TAU * m as f64 / n as f64);
+        let twice = |m: usize, f| (curve[m], curve[m + n]) = (f, f);
+        if d.footplates_at(turn, twice).is_err() {
             continue;
         }
-        curve.copy_within(..n, n);
         let curve = &curve[..];
         for sense in [1.0, -1.0] {
             for m in 0..n {

@@ -12,7 +12,7 @@
 //! differences the design with the angles held.
 
 use crate::design::FourBarDesign;
-use crate::driven::{Driven, CHUNK};
+use crate::driven::Driven;
 use crate::evaluate::{check_inputs, nearest_on_curve, SynthError, NEWTON_STEPS, SHAPE_GRID};
 use crate::search::{feasible, forward_differences, refine, Objective, Run, SearchConfig, Space};
 use crate::{MassModel, Target};
@@ -45,14 +45,10 @@ impl Shape<'_, '_> {
     /// The distances of `d` with the crank angles `angles` held, and its penalties.
     fn at_angles(&self, d: &FourBarDesign, angles: &[f64], out: &mut [f64]) -> Option<()> {
         let points = &self.run.target.points;
-        let mut feet = [[0.0; 2]; CHUNK];
-        for (c, qs) in angles.chunks(CHUNK).enumerate() {
-            d.footplates(qs, &mut feet).ok()?;
-            for (k, f) in feet[..qs.len()].iter().enumerate() {
-                let (i, p) = (c * CHUNK + k, points[c * CHUNK + k]);
-                out[i] = (f[0] - p[0]).hypot(f[1] - p[1]);
-            }
-        }
+        let distance = |i: usize, f: [f64; 2]| {
+            out[i] = (f[0] - points[i][0]).hypot(f[1] - points[i][1]);
+        };
+        d.footplates_at(angles.iter().copied(), distance).ok()?;
         self.space.penalties(d, &mut out[points.len()..]);
         out.iter().all(|v| v.is_finite()).then_some(())
     }
