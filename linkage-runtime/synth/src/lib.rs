@@ -33,7 +33,7 @@ pub use effort::{torque_profile, MassModel, TorqueRow};
 pub use evaluate::{evaluate, Evaluation, SynthError};
 pub use fit::{constant_speed_fit, ConstantSpeedFit};
 pub use gait::{GaitError, GaitRecord, Stride};
-pub use search::{synthesize, ParetoPoint, SearchConfig, SearchResult};
+pub use search::{synthesize, Infeasible, ParetoPoint, SearchConfig, SearchResult};
 pub use shape_fit::{minimise_shape, ShapeFit};
 pub use six_bar::{synthesize_six_bar, SixBarDesign};
 pub use target::{read_target, Target, TargetError};

@@ -53,6 +53,7 @@ use rand_chacha::ChaCha8Rng;
 use std::cell::{Cell, RefCell};
 use std::f64::consts::{PI, TAU};
 use std::time::Instant;
+use thiserror::Error;
 
 /// The search's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -278,21 +279,119 @@ impl Space {
     }
 }
 
-/// Whether `d` meets every constraint of `config`, recomputed from its lengths: a Grashof
-/// crank-rocker, the transmission angle within `[mu0, 180 - mu0]`, the crank, coupler, rocker
-/// and arm within the link bounds and both pivots in the footprint.
+/// Whether `d` meets every constraint of `config`: [`check_feasible`] finds none broken.
 pub fn feasible(d: &FourBarDesign, config: &SearchConfig) -> bool {
-    let links = [d.crank, d.coupler, d.rocker, d.arm];
-    let inside = |p: [f64; 2]| {
-        (0..2).all(|k| p[k] >= config.footprint[0][k] && p[k] <= config.footprint[1][k])
-    };
-    d.grashof() == GrashofClass::CrankRocker
-        && d.min_transmission() >= config.min_transmission_deg.to_radians()
-        && links
-            .iter()
-            .all(|&l| l >= config.min_link && l <= config.max_link)
-        && inside(d.crank_pivot)
-        && inside(d.rocker_pivot)
+    check_feasible(d, config).is_ok()
+}
+
+/// The first constraint of `config` that `d` breaks, recomputed from its lengths, in this
+/// order: a Grashof crank-rocker, the transmission angle within `[mu0, 180 - mu0]`, the crank,
+/// coupler, rocker and arm within the link bounds, both pivots in the footprint.
+pub fn check_feasible(d: &FourBarDesign, config: &SearchConfig) -> Result<(), Infeasible> {
+    check_loop("four-bar", d, GrashofClass::CrankRocker, config)?;
+    check_links(
+        &[
+            ("crank", d.crank),
+            ("coupler", d.coupler),
+            ("rocker", d.rocker),
+            ("arm", d.arm),
+        ],
+        config,
+    )?;
+    check_pivots(
+        &[
+            ("crank_pivot", d.crank_pivot),
+            ("rocker_pivot", d.rocker_pivot),
+        ],
+        config,
+    )
+}
+
+/// A constraint of the synthesis that a design breaks ([`check_feasible`],
+/// [`crate::six_bar::check_feasible_six_bar`]): loops by name (`"four-bar"`, a six-bar's
+/// `"drag link"`), links and pivots by the design's field names.
+#[derive(Clone, Copy, Debug, PartialEq, Error)]
+pub enum Infeasible {
+    /// The loop `of` is of Grashof class `class`, not `needs`.
+    #[error("the {of} is a {}, not a {}", class.name(), needs.name())]
+    Grashof {
+        of: &'static str,
+        class: GrashofClass,
+        needs: GrashofClass,
+    },
+    /// The loop `of`'s worst transmission angle over the turn, `deg`, is below the bound.
+    #[error("the {of}'s worst transmission angle is {deg} deg, below {bound} deg")]
+    Transmission {
+        of: &'static str,
+        deg: f64,
+        bound: f64,
+    },
+    /// The link `link` is `length` m long, outside the link bounds.
+    #[error("the {link} is {length} m long, outside [{min}, {max}] m")]
+    Link {
+        link: &'static str,
+        length: f64,
+        min: f64,
+        max: f64,
+    },
+    /// The ground pivot `pivot` at `at` (m) is outside the footprint.
+    #[error("the {pivot} at ({}, {}) m is outside the footprint", at[0], at[1])]
+    Footprint { pivot: &'static str, at: [f64; 2] },
+}
+
+/// The loop `d` (named `of`) of class `needs`, its worst transmission angle (closed form,
+/// [`FourBarDesign::min_transmission`]) at least `config.min_transmission_deg`.
+pub(crate) fn check_loop(
+    of: &'static str,
+    d: &FourBarDesign,
+    needs: GrashofClass,
+    config: &SearchConfig,
+) -> Result<(), Infeasible> {
+    let class = d.grashof();
+    if class != needs {
+        return Err(Infeasible::Grashof { of, class, needs });
+    }
+    // NaN (the crank does not turn fully) is refused.
+    let (mu, bound) = (d.min_transmission(), config.min_transmission_deg);
+    if mu >= bound.to_radians() {
+        Ok(())
+    } else {
+        Err(Infeasible::Transmission {
+            of,
+            deg: mu.to_degrees(),
+            bound,
+        })
+    }
+}
+
+/// Each named length within `[config.min_link, config.max_link]`.
+pub(crate) fn check_links(
+    links: &[(&'static str, f64)],
+    config: &SearchConfig,
+) -> Result<(), Infeasible> {
+    let (min, max) = (config.min_link, config.max_link);
+    match links.iter().find(|(_, l)| !(min..=max).contains(l)) {
+        Some(&(link, length)) => Err(Infeasible::Link {
+            link,
+            length,
+            min,
+            max,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Each named pivot within `config.footprint`.
+pub(crate) fn check_pivots(
+    pivots: &[(&'static str, [f64; 2])],
+    config: &SearchConfig,
+) -> Result<(), Infeasible> {
+    let [lo, hi] = config.footprint;
+    let inside = |p: [f64; 2]| (0..2).all(|k| (lo[k]..=hi[k]).contains(&p[k]));
+    match pivots.iter().find(|(_, p)| !inside(*p)) {
+        Some(&(pivot, at)) => Err(Infeasible::Footprint { pivot, at }),
+        None => Ok(()),
+    }
 }
 
 /// The shared state of one synthesis: the target, the evaluation count and the budget.

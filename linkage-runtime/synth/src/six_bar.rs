@@ -10,9 +10,10 @@
 //! bounded below by the best four-bar's ([`crate::minimise_shape`]); what it gains is the
 //! timed error, which it brings towards that shape error.
 //!
-//! **Constraints**: the path four-bar a Grashof crank-rocker within the transmission, link
-//! and footprint bounds exactly as [`crate::search::feasible`]; the drag link a Grashof double
-//! crank with its transmission angle (between coupler and output) within
+//! **Constraints** ([`check_feasible_six_bar`], which names the first one a design breaks):
+//! the path four-bar a Grashof crank-rocker within the transmission, link and footprint bounds
+//! exactly as [`crate::search::check_feasible`]; the drag link a Grashof double crank with its
+//! transmission angle (between coupler and output) within
 //! `[mu0, 180 - mu0]` over the turn (closed form, [`FourBarDesign::min_transmission`] of the
 //! drag link as a four-bar), its input crank, coupler and output link within the link bounds,
 //! its input pivot in the footprint. Both dyads are on the same side (the models-file entry
@@ -37,8 +38,9 @@ use crate::driven::{body_lines, Drawing, Driven, Param, Placement, Reported};
 use crate::effort::MassModel;
 use crate::evaluate::{check_inputs, evaluate, SynthError};
 use crate::search::{
-    bounded, check_config, feasible, front, refine_timed, synthesize, DesignSpace, Objective,
-    Refined, Run, SearchConfig, SearchResult, Space,
+    bounded, check_config, check_feasible, check_links, check_loop, check_pivots, front,
+    refine_timed, synthesize, DesignSpace, Infeasible, Objective, Refined, Run, SearchConfig,
+    SearchResult, Space,
 };
 use crate::shape_fit::minimise_shape;
 use crate::Target;
@@ -330,21 +332,33 @@ impl Reported for SixBarDesign {
     }
 }
 
-/// Whether `d` meets every constraint of `config` (see the module doc), recomputed from its
-/// lengths: the path four-bar as [`feasible`], the drag link a Grashof double crank within the
-/// transmission and link bounds, its input pivot in the footprint.
+/// Whether `d` meets every constraint of `config` (see the module doc):
+/// [`check_feasible_six_bar`] finds none broken.
 pub fn feasible_six_bar(d: &SixBarDesign, config: &SearchConfig) -> bool {
-    let drag = d.drag_link();
-    let inside = (0..2).all(|k| {
-        d.input_pivot[k] >= config.footprint[0][k] && d.input_pivot[k] <= config.footprint[1][k]
-    });
-    feasible(&d.path, config)
-        && drag.grashof() == GrashofClass::DoubleCrank
-        && drag.min_transmission() >= config.min_transmission_deg.to_radians()
-        && [d.input_crank, d.drag_coupler, d.output_link]
-            .iter()
-            .all(|&l| l >= config.min_link && l <= config.max_link)
-        && inside
+    check_feasible_six_bar(d, config).is_ok()
+}
+
+/// The first constraint of `config` that `d` breaks, recomputed from its lengths, in this
+/// order: the path four-bar's ([`check_feasible`]), the drag link a Grashof double crank
+/// within the transmission bound, its input crank, coupler and output link within the link
+/// bounds, its input pivot in the footprint.
+pub fn check_feasible_six_bar(d: &SixBarDesign, config: &SearchConfig) -> Result<(), Infeasible> {
+    check_feasible(&d.path, config)?;
+    check_loop(
+        "drag link",
+        &d.drag_link(),
+        GrashofClass::DoubleCrank,
+        config,
+    )?;
+    check_links(
+        &[
+            ("input_crank", d.input_crank),
+            ("drag_coupler", d.drag_coupler),
+            ("output_link", d.output_link),
+        ],
+        config,
+    )?;
+    check_pivots(&[("input_pivot", d.input_pivot)], config)
 }
 
 /// Unknowns of a six-bar: the path four-bar's ten (its phase the input crank's), then the
