@@ -2,6 +2,7 @@
 //! file): each module is what used to be a file of its own under `tests/`.
 
 mod common;
+mod feasibility;
 mod gait_trainer_fit;
 mod six_bar;
 mod synthesis;

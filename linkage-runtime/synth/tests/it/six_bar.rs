@@ -16,7 +16,7 @@ use common::{check_constraints, Emitted};
 
 /// A known six-bar: a crank-rocker path four-bar behind a drag link (ground 30, input crank
 /// 120, coupler 130, output 120 mm: s + l = 160 < p + q = 240, the ground the shortest).
-fn known(branch: Side, sense: f64) -> SixBarDesign {
+pub fn known(branch: Side, sense: f64) -> SixBarDesign {
     let path = FourBarDesign {
         crank_pivot: [0.1, -0.9],
         rocker_pivot: [0.45, -0.7],

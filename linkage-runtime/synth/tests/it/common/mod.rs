@@ -19,10 +19,7 @@ pub fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
     );
     l.sort_by(f64::total_cmp);
     assert!(l[0] + l[3] < l[1] + l[2], "not Grashof: {d:?}");
-    let mu = |dd: f64| {
-        ((d.coupler.powi(2) + d.rocker.powi(2) - dd * dd) / (2.0 * d.coupler * d.rocker)).acos()
-    };
-    let (lo, hi) = (mu(g - d.crank), mu(g + d.crank));
+    let (lo, hi) = transmission_extremes(g, d.crank, d.coupler, d.rocker);
     let bound = config.min_transmission_deg.to_radians();
     assert!(
         lo >= bound - 1e-12 && hi <= PI - bound + 1e-12,
@@ -48,6 +45,15 @@ pub fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
         "{r:?}"
     );
     assert!(feasible(d, config));
+}
+
+/// The law of cosines at the crank's two positions along the ground line of the four-bar with
+/// ground `g`, crank `l1`, coupler `l2` and rocker `l4`: the transmission angle (at the
+/// coupler-rocker joint) where the crank tip is `|g - l1|` and `g + l1` from the rocker pivot,
+/// rad (NaN where the loop does not close there).
+pub fn transmission_extremes(g: f64, l1: f64, l2: f64, l4: f64) -> (f64, f64) {
+    let mu = |d: f64| ((l2 * l2 + l4 * l4 - d * d) / (2.0 * l2 * l4)).acos();
+    (mu((g - l1).abs()), mu(g + l1))
 }
 
 /// The `linkage!` entry `text` (a design's `model_rs`) read by the macro's own parser and
