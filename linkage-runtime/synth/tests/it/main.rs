@@ -6,3 +6,4 @@ mod feasibility;
 mod gait_trainer_fit;
 mod six_bar;
 mod synthesis;
+mod torque;

@@ -165,6 +165,7 @@ fn known_six_bars_are_recovered_and_every_reported_design_meets_the_constraints(
             for p in &r.pareto {
                 check_six_bar(&p.design, &config);
             }
+            common::assert_front_torque(&r.pareto, &target, &load);
         }
     }
     assert!(exact.len() >= EXACT_AT_LEAST, "exact only for {exact:?}");

@@ -37,7 +37,7 @@ fn design(
 }
 
 /// Known crank-rockers: both branches, both senses, different placements, lengths and phases.
-fn known() -> Vec<FourBarDesign> {
+pub fn known() -> Vec<FourBarDesign> {
     vec![
         design(
             [0.1, -0.9],
@@ -125,6 +125,7 @@ fn every_reported_design_meets_the_constraints_and_the_search_is_deterministic()
     for p in &a.pareto {
         check_constraints(&p.design, &config);
     }
+    common::assert_front_torque(&a.pareto, &target, &stride.load);
     for w in a.pareto.windows(2) {
         assert!(w[0].timed_rms <= w[1].timed_rms && w[0].torque_rms > w[1].torque_rms);
     }

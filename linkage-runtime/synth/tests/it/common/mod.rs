@@ -5,7 +5,9 @@
 use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
 use linkage_sim::{FourBar, GrashofClass, Terms};
 use linkage_synth::search::feasible;
-use linkage_synth::{Driven, FourBarDesign, MassModel, SearchConfig, Target};
+use linkage_synth::{
+    torque_profile, Driven, FourBarDesign, MassModel, ParetoPoint, SearchConfig, Target,
+};
 use std::f64::consts::{PI, TAU};
 
 /// The law of cosines, written here: Grashof crank-rocker (crank shortest, s + l < p + q) and
@@ -113,4 +115,24 @@ pub fn traced(d: &impl Driven, vertical: impl Fn(f64) -> f64) -> (Target, Vec<[f
         .map(|k| [20.0 * (k as f64).sin(), vertical((0.1 * k as f64).cos())])
         .collect();
     (Target { t, points }, load)
+}
+
+/// Asserts that each point of the front has the RMS torque of its design's torque profile
+/// (the one the evaluation reports and Newton-Euler checks, `torque.rs`) on `target` with
+/// `load` and the default mass model: the same terms summed in another order, so 1e-12
+/// relative (round-off is 1e-15).
+pub fn assert_front_torque<D: Driven>(
+    front: &[ParetoPoint<D>],
+    target: &Target,
+    load: &[[f64; 2]],
+) {
+    for p in front {
+        let rows = torque_profile(&p.design, target, load, &MassModel::default()).unwrap();
+        let rms = (rows.iter().map(|r| r.tau * r.tau).sum::<f64>() / rows.len() as f64).sqrt();
+        assert!(
+            (p.torque_rms - rms).abs() <= 1e-12 * rms,
+            "{} against {rms}",
+            p.torque_rms
+        );
+    }
 }
