@@ -114,8 +114,8 @@ fn assert_binds<D: Rules>(
             }
         }
     };
-    assert!(!refused(from), "{want:?}: {:?}", design(from));
-    assert!(refused(to));
+    assert!(!refused(from), "{want:?}: {:?} refused", design(from));
+    assert!(refused(to), "{want:?}: {:?} accepted", design(to));
     let (mut inside, mut outside) = (from, to);
     loop {
         let mid = 0.5 * (inside + outside);
