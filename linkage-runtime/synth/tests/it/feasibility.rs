@@ -249,8 +249,9 @@ fn path_cases() -> Vec<Case<FourBarDesign>> {
     ]
 }
 
-/// The known six-bar with an isosceles drag link, links `r`, on a 2 mm ground: within the
-/// transmission bound for any input crank between 0.6 r and 1.9 r.
+/// The known six-bar with a drag link of three links `r` on a 2 mm ground: with the coupler
+/// as long as the output link the transmission angle is `2 asin(d / 2 r)` (`d` the input
+/// crank's tip to the output pivot), within the bound for input cranks from 0.6 r to 1.9 r.
 fn drag_of(r: f64) -> SixBarDesign {
     let six = known(Side::Right, 1.0);
     let (o4, a) = (six.path.crank_pivot, 200f64.to_radians());
