@@ -1080,3 +1080,41 @@ pub(crate) fn check_config(c: &SearchConfig) -> Result<(), SynthError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::effort::torque_profile;
+    use crate::gait::{GaitRecord, DEFAULT_BODY_WEIGHT_SUPPORT};
+
+    /// The search's torques, the sweep's residuals `w tau_i` and the front's RMS, are those of
+    /// [`torque_profile`] (which the integration tests hold to Newton-Euler with the load), bit
+    /// for bit: the same terms at the same states with the same load, on both branches.
+    #[test]
+    fn the_searchs_torques_are_the_torque_profiles() {
+        let stride = GaitRecord::builtin()
+            .first_complete_stride(DEFAULT_BODY_WEIGHT_SUPPORT)
+            .unwrap();
+        let target = Target::from(&stride);
+        let mass = MassModel::default();
+        let run = Run::new(&target, &stride.load, &mass, usize::MAX);
+        let right = FourBarDesign::gait_trainer();
+        for d in [
+            right,
+            FourBarDesign {
+                branch: Side::Left,
+                ..right
+            },
+        ] {
+            let rows = torque_profile(&d, &target, &stride.load, &mass).unwrap();
+            let n = rows.len();
+            let (mut path, mut torque) = (vec![0.0; 2 * n], vec![0.0; n]);
+            run.residuals(&d, 0.5, &mut path, &mut torque).unwrap();
+            for (r, t) in rows.iter().zip(&torque) {
+                assert_eq!(*t, 0.5 * r.tau, "{r:?}");
+            }
+            let rms = (rows.iter().map(|r| r.tau * r.tau).sum::<f64>() / n as f64).sqrt();
+            assert_eq!(run.torque_rms(&d), Some(rms));
+        }
+    }
+}
