@@ -5,7 +5,9 @@
 use linkage_codegen::{derive::Derivation, model::Model as CodegenModel, parse::File, sym};
 use linkage_sim::{FourBar, GrashofClass, Terms};
 use linkage_synth::search::feasible;
-use linkage_synth::{Driven, FourBarDesign, MassModel, SearchConfig, Target};
+use linkage_synth::{
+    torque_profile, Driven, FourBarDesign, MassModel, ParetoPoint, SearchConfig, Target,
+};
 use std::f64::consts::{PI, TAU};
 
 /// The law of cosines, written here: Grashof crank-rocker (crank shortest, s + l < p + q) and
@@ -19,10 +21,7 @@ pub fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
     );
     l.sort_by(f64::total_cmp);
     assert!(l[0] + l[3] < l[1] + l[2], "not Grashof: {d:?}");
-    let mu = |dd: f64| {
-        ((d.coupler.powi(2) + d.rocker.powi(2) - dd * dd) / (2.0 * d.coupler * d.rocker)).acos()
-    };
-    let (lo, hi) = (mu(g - d.crank), mu(g + d.crank));
+    let (lo, hi) = transmission_extremes(g, d.crank, d.coupler, d.rocker);
     let bound = config.min_transmission_deg.to_radians();
     assert!(
         lo >= bound - 1e-12 && hi <= PI - bound + 1e-12,
@@ -48,6 +47,15 @@ pub fn check_constraints(d: &FourBarDesign, config: &SearchConfig) {
         "{r:?}"
     );
     assert!(feasible(d, config));
+}
+
+/// The law of cosines at the crank's two positions along the ground line of the four-bar with
+/// ground `g`, crank `l1`, coupler `l2` and rocker `l4`: the transmission angle (at the
+/// coupler-rocker joint) where the crank tip is `|g - l1|` and `g + l1` from the rocker pivot,
+/// rad (NaN where the loop does not close there).
+pub fn transmission_extremes(g: f64, l1: f64, l2: f64, l4: f64) -> (f64, f64) {
+    let mu = |d: f64| ((l2 * l2 + l4 * l4 - d * d) / (2.0 * l2 * l4)).acos();
+    (mu((g - l1).abs()), mu(g + l1))
 }
 
 /// The `linkage!` entry `text` (a design's `model_rs`) read by the macro's own parser and
@@ -107,4 +115,24 @@ pub fn traced(d: &impl Driven, vertical: impl Fn(f64) -> f64) -> (Target, Vec<[f
         .map(|k| [20.0 * (k as f64).sin(), vertical((0.1 * k as f64).cos())])
         .collect();
     (Target { t, points }, load)
+}
+
+/// Asserts that each point of the front has the RMS torque of its design's torque profile
+/// (the one the evaluation reports and Newton-Euler checks, `torque.rs`) on `target` with
+/// `load` and the default mass model: the same terms summed in another order, so 1e-12
+/// relative (round-off is 1e-15).
+pub fn assert_front_torque<D: Driven>(
+    front: &[ParetoPoint<D>],
+    target: &Target,
+    load: &[[f64; 2]],
+) {
+    for p in front {
+        let rows = torque_profile(&p.design, target, load, &MassModel::default()).unwrap();
+        let rms = (rows.iter().map(|r| r.tau * r.tau).sum::<f64>() / rows.len() as f64).sqrt();
+        assert!(
+            (p.torque_rms - rms).abs() <= 1e-12 * rms,
+            "{} against {rms}",
+            p.torque_rms
+        );
+    }
 }
