@@ -1,20 +1,20 @@
 //! Body statements: mass elements attached to the links of a chain.
 
-use super::points::Chain;
+use super::points::{Chain, Definitions};
 use super::values::{Quantity, Range, Values};
-use super::{Com, Errors, MassElement};
+use super::{Com, Errors, MassElement, Names};
 use crate::parse::{ComAst, Item};
 use std::collections::HashMap;
 
 /// Attaches every `body` statement's mass element to the link carrying its segment, naming the
-/// link after the body. `resolved` is false when the points could not be built (their errors
-/// are already reported), so that unknown names are not reported twice.
+/// link after the body. A body on a point that could not be built (its errors are reported
+/// already) is skipped; one on a name that no statement defines is reported.
 pub fn attach(
     items: &[Item],
+    definitions: &Definitions,
     chain: &mut Chain,
     values: &mut Values,
     errors: &mut Errors,
-    resolved: bool,
 ) {
     // Messages name links as the file would (`A-B`), not by body names given so far.
     let default_names: Vec<String> = chain.links.iter().map(|l| l.name.clone()).collect();
@@ -50,11 +50,8 @@ pub fn attach(
             }
         };
         let find = |id: &syn::Ident, errors: &mut Errors| {
-            let found = chain.find(id);
-            if found.is_none() && resolved {
-                errors.push(id.span(), format!("unknown point `{id}`"));
-            }
-            found
+            let names = Names { definitions, chain };
+            names.find(id, errors)
         };
         let Some(f) = find(from, errors) else {
             continue;

@@ -163,16 +163,22 @@ impl Model {
 
         let definitions = Definitions::collect(&ast.items, &mut errors);
         let order = definitions.construction_order(&mut errors);
-        let resolved = order.is_some();
-        let mut chain = match &order {
-            Some(order) => Chain::build(&definitions, order, &mut values, &mut errors),
-            None => Chain::default(),
+        let mut chain = Chain::build(&definitions, &order.points, &mut values, &mut errors);
+        let names = Names {
+            definitions: &definitions,
+            chain: &chain,
         };
-        bodies::attach(&ast.items, &mut chain, &mut values, &mut errors, resolved);
-        let footplate = footplate(ast, &chain, resolved, &mut errors);
+        let footplate = footplate(ast, &names, &mut errors);
+        bodies::attach(
+            &ast.items,
+            &definitions,
+            &mut chain,
+            &mut values,
+            &mut errors,
+        );
 
         let has_input = chain.links.iter().any(|l| l.driven);
-        if resolved && !has_input {
+        if order.complete && !has_input {
             errors.push(
                 ast.name.span(),
                 format!(
@@ -256,8 +262,27 @@ pub fn round_for_display(x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
+/// Point names as statements use them: the points built so far and every point defined.
+struct Names<'a> {
+    definitions: &'a Definitions<'a>,
+    chain: &'a Chain,
+}
+
+impl Names<'_> {
+    /// The index of the built point `id`. A name that no statement defines is reported (with
+    /// the name it likely misspells); a defined point that could not be built (it refers to an
+    /// unknown point or lies on a cycle, both reported already) is `None` without a message.
+    fn find(&self, id: &Ident, errors: &mut Errors) -> Option<usize> {
+        let found = self.chain.find(id);
+        if found.is_none() && !self.definitions.is_defined(id) {
+            self.definitions.report_unknown(id, errors);
+        }
+        found
+    }
+}
+
 /// The footplate point: exactly one `footplate` statement naming a known point.
-fn footplate(ast: &ModelAst, chain: &Chain, resolved: bool, errors: &mut Errors) -> Option<usize> {
+fn footplate(ast: &ModelAst, names: &Names, errors: &mut Errors) -> Option<usize> {
     let named: Vec<&Ident> = ast
         .items
         .iter()
@@ -267,13 +292,7 @@ fn footplate(ast: &ModelAst, chain: &Chain, resolved: bool, errors: &mut Errors)
         })
         .collect();
     match named.as_slice() {
-        [p] => {
-            let found = chain.find(p);
-            if found.is_none() && resolved {
-                errors.push(p.span(), format!("unknown point `{p}`"));
-            }
-            found
-        }
+        [p] => names.find(p, errors),
         [] => {
             errors.push(
                 ast.name.span(),

@@ -69,15 +69,17 @@ impl<'a> Definitions<'a> {
         Definitions { defs, index_of }
     }
 
-    /// The order in which the points can be built (each after the points it refers to), or
-    /// `None` after reporting an unknown name or a cycle.
-    pub fn construction_order(&self, errors: &mut Errors) -> Option<Vec<usize>> {
-        let mut unknown = false;
-        for (_, item) in &self.defs {
+    /// The order in which the points can be built (each after the points it refers to),
+    /// reporting every unknown name and cycle. The order holds every point that can be built
+    /// (all it refers to is known and outside any cycle), so that the statements that use only
+    /// those points are still checked; it is `complete` when that is every point.
+    pub fn construction_order(&self, errors: &mut Errors) -> Order {
+        let mut unknown = vec![false; self.defs.len()];
+        for (d, (_, item)) in self.defs.iter().enumerate() {
             for dep in dependencies(item) {
-                if !self.index_of.contains_key(&dep.to_string()) {
-                    errors.push(dep.span(), format!("unknown point `{dep}`"));
-                    unknown = true;
+                if !self.is_defined(dep) {
+                    self.report_unknown(dep, errors);
+                    unknown[d] = true;
                 }
             }
         }
@@ -90,8 +92,94 @@ impl<'a> Definitions<'a> {
         for start in 0..self.defs.len() {
             sort.visit(start, errors);
         }
-        (!unknown && sort.order.len() == self.defs.len()).then_some(sort.order)
+        // The sort puts every point after what it refers to; keep those whose references are
+        // all kept (points in a cycle are never in the sort's order).
+        let mut kept = vec![false; self.defs.len()];
+        let mut points = Vec::new();
+        for d in sort.order {
+            let buildable = !unknown[d]
+                && dependencies(self.defs[d].1)
+                    .iter()
+                    .all(|dep| kept[self.index_of[&dep.to_string()]]);
+            if buildable {
+                kept[d] = true;
+                points.push(d);
+            }
+        }
+        Order {
+            complete: points.len() == self.defs.len(),
+            points,
+        }
     }
+
+    /// Whether a point statement defines `id`.
+    pub fn is_defined(&self, id: &Ident) -> bool {
+        self.index_of.contains_key(&id.to_string())
+    }
+
+    /// Reports `id` as an unknown point, with the defined name it most likely misspells.
+    pub fn report_unknown(&self, id: &Ident, errors: &mut Errors) {
+        let names = self.defs.iter().map(|(n, _)| n.to_string());
+        match closest(&id.to_string(), names) {
+            Some(near) => errors.push(
+                id.span(),
+                format!("unknown point `{id}`: did you mean `{near}`?"),
+            ),
+            None => errors.push(id.span(), format!("unknown point `{id}`")),
+        }
+    }
+}
+
+/// The points that can be built, in construction order.
+pub struct Order {
+    pub points: Vec<usize>,
+    /// Every point statement can be built: no unknown name, no cycle.
+    pub complete: bool,
+}
+
+/// The one name of `candidates` that `name` most likely misspells: equal but for case, or
+/// else the only one nearest to it, at most one edit per three characters away (at least one,
+/// none for a one-character name: every other one-character name is one edit away).
+fn closest(name: &str, candidates: impl Iterator<Item = String>) -> Option<String> {
+    let candidates: Vec<String> = candidates.collect();
+    if let Some(same) = candidates.iter().find(|c| c.eq_ignore_ascii_case(name)) {
+        return Some(same.clone());
+    }
+    let length = name.chars().count();
+    if length < 2 {
+        return None;
+    }
+    let limit = (length / 3).max(1);
+    let scored: Vec<(usize, &String)> = candidates
+        .iter()
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .collect();
+    let best = scored.iter().map(|(d, _)| *d).min()?;
+    match scored
+        .iter()
+        .filter(|(d, _)| *d == best)
+        .collect::<Vec<_>>()[..]
+    {
+        [(_, only)] => Some((*only).clone()),
+        _ => None,
+    }
+}
+
+/// Levenshtein distance between two names, in characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitution = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitution.min(row[j] + 1).min(diagonal + 1);
+        }
+    }
+    row[b.len()]
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -617,5 +705,39 @@ fn dyad_side(
             ),
         );
         side
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{closest, edit_distance};
+
+    fn near(name: &str, names: &[&str]) -> Option<String> {
+        closest(name, names.iter().map(|n| n.to_string()))
+    }
+
+    #[test]
+    fn edit_distance_counts_insertions_deletions_and_substitutions() {
+        assert_eq!(edit_distance("O4", "O4"), 0);
+        assert_eq!(edit_distance("O4", "04"), 1);
+        assert_eq!(edit_distance("wrist", "wirst"), 2);
+        assert_eq!(edit_distance("O2", "O22"), 1);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    #[test]
+    fn a_likely_misspelling_is_named_and_an_ambiguous_one_is_not() {
+        let points = ["O0", "O1", "O2", "O3", "O4", "wrist", "Tip"];
+        assert_eq!(near("04", &points).as_deref(), Some("O4"));
+        assert_eq!(near("tip", &points).as_deref(), Some("Tip"));
+        assert_eq!(near("wirst", &points), None, "two edits in five characters");
+        assert_eq!(near("wrst", &points).as_deref(), Some("wrist"));
+        // O5 is one edit from each of O0-O4: no single guess.
+        assert_eq!(near("O5", &points), None);
+        // A one-character name is one edit from every other one.
+        assert_eq!(near("Y", &["A", "B", "C"]), None);
+        assert_eq!(near("a", &["A", "B"]).as_deref(), Some("A"));
+        assert_eq!(near("Q7", &points), None);
     }
 }
