@@ -2,7 +2,11 @@
 //! with the study's simulator, as CSV `t,q,qd`.
 
 use super::{parse_finite, CliError, Written};
-use linkage_sim::{simulate, Constant, ConstantTorque, Input, Model, NoForce, SimConfig};
+use linkage_sim::{
+    simulate, Constant, ConstantTorque, ControlError, Controller, Input, JointSample, Model,
+    NoForce, SimConfig,
+};
+use linkage_study::report::Progress;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -16,6 +20,15 @@ pub const MAX_STEP: f64 = 1e-5;
 /// More output rows than this is almost certainly a mistyped `--rate` or `--duration` (each row
 /// holds a full log sample in memory until written).
 pub const MAX_ROWS: f64 = 2e6;
+
+/// More Runge-Kutta steps than this is almost certainly a mistyped `--duration`: 1e4 simulated
+/// seconds at [`MAX_STEP`], several minutes of work (a long `--duration` at a low `--rate` has
+/// few rows but as many steps).
+pub const MAX_STEPS: f64 = 1e9;
+
+/// Runs of more steps than this (100 simulated seconds, seconds of work) print their progress
+/// on standard error.
+pub const PROGRESS_STEPS: f64 = 1e7;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -111,9 +124,16 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
             args.duration, args.rate
         )));
     }
-    let q0 = args.start.value(model)?;
     let period = 1.0 / rate;
     let substeps = ((period / MAX_STEP) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+    let steps = rows.ceil() * substeps as f64;
+    if steps > MAX_STEPS {
+        return Err(CliError::Usage(format!(
+            "--duration {} s at --rate {} Hz is {steps:e} Runge-Kutta steps (of at most {MAX_STEP:e} s), more than {MAX_STEPS:e}",
+            args.duration, args.rate
+        )));
+    }
+    let q0 = args.start.value(model)?;
     let config = SimConfig {
         control_rate: rate,
         substeps,
@@ -123,14 +143,19 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
     };
     // The reference is never used by a constant torque; it only has to last the run.
     let hold = Constant::new(q0, duration + 1.0).map_err(|e| CliError::Failed(e.to_string()))?;
-    let log = simulate(
-        model,
-        &mut ConstantTorque(args.torque.get()),
-        &hold,
-        &NoForce,
-        &config,
-    )
-    .map_err(|e| CliError::Failed(format!("{}: {e}", model.name())))?;
+    let periods = rows.ceil() as usize;
+    let progress = match steps > PROGRESS_STEPS {
+        true => Progress::stderr(&format!("simulate {}", model.name()), periods),
+        false => Progress::hidden(),
+    };
+    let mut torque = Ticking {
+        law: ConstantTorque(args.torque.get()),
+        progress,
+        rate,
+    };
+    let log = simulate(model, &mut torque, &hold, &NoForce, &config)
+        .map_err(|e| CliError::Failed(format!("{}: {e}", model.name())))?;
+    torque.progress.finish();
     let mut csv = Vec::with_capacity(40 * log.len() + 16);
     writeln!(csv, "t,q,qd")?;
     for s in &log {
@@ -142,4 +167,74 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         writeln!(csv)?;
     }
     super::write_output(args.out.as_deref(), &csv, out)
+}
+
+/// A control law that reports the control periods done to a [`Progress`] as it is called (once
+/// a period).
+struct Ticking<C> {
+    law: C,
+    progress: Progress,
+    /// Control periods per second.
+    rate: f64,
+}
+
+impl<C: Controller> Controller for Ticking<C> {
+    fn torque(
+        &mut self,
+        t: f64,
+        reference: &JointSample,
+        q: f64,
+        qd: f64,
+    ) -> Result<f64, ControlError> {
+        self.progress.tick((t * self.rate) as usize);
+        self.law.torque(t, reference, q, qd)
+    }
+
+    fn reset(&mut self) {
+        self.law.reset();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::{Arc, Mutex};
+
+    #[derive(Clone, Default)]
+    struct Shared(Arc<Mutex<Vec<u8>>>);
+    impl Write for Shared {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_ticking_law_reports_every_period_and_passes_the_torque_through() {
+        let text = Shared::default();
+        let mut law = Ticking {
+            law: ConstantTorque(2.5),
+            progress: Progress::new("run", 200, Box::new(text.clone())),
+            rate: 100.0,
+        };
+        let sample = JointSample {
+            q: 0.0,
+            qd: 0.0,
+            qdd: 0.0,
+        };
+        for period in 0..200 {
+            let t = period as f64 / 100.0;
+            assert_eq!(law.torque(t, &sample, 0.1, 0.2).unwrap(), 2.5);
+        }
+        law.progress.finish();
+        let text = String::from_utf8(text.0.lock().unwrap().clone()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 21, "{text}");
+        assert_eq!(lines[1], "run:   5% (10/200)");
+        assert_eq!(lines[10], "run:  50% (100/200)");
+        assert_eq!(lines[20], "run: 100% (200/200)");
+    }
 }

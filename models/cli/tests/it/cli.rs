@@ -613,6 +613,11 @@ fn argument_errors_show_the_value_as_typed() {
             &["--duration 3.6e3 s at --rate 1e6 Hz is 3600000000 rows, more than 2000000"],
         ),
         (
+            // Few rows, but every second is 1e5 Runge-Kutta steps: the work is bounded.
+            &["simulate", "--duration", "1e5", "--rate", "1"],
+            &["--duration 1e5 s at --rate 1 Hz is 1e10 Runge-Kutta steps (of at most 1e-5 s), more than 1e9"],
+        ),
+        (
             &["--model", "linear-rocker", "export", "mjcf", "--q0", "5e0"],
             &["LinearRocker at --q0 5e0: "],
         ),
