@@ -21,7 +21,7 @@ pub mod settings;
 use super::{CliError, JobArgs, Written};
 use linkage_sim::{Input, Model};
 use linkage_synth::gait::{GaitRecord, Stride, HEEL_STRIKE_N};
-use linkage_synth::{read_target, SynthError, Target};
+use linkage_synth::{read_target, SearchConfig, SynthError, Target};
 use settings::{LoadSource, Settings};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -124,6 +124,51 @@ fn stride_at(loaded: &Stride, bare: &Stride, phase: f64) -> ([f64; 2], bool) {
     )
 }
 
+/// How far a footplate can be from its crank's pivot, in longest links: crank, coupler and
+/// footplate arm in a line (the six-bar's footplate rides on the same path four-bar, whose
+/// crank pivot is a ground pivot too).
+pub const REACH_IN_LINKS: f64 = 3.0;
+
+/// Refuses a target with a point that no design within the bounds reaches: farther than
+/// [`REACH_IN_LINKS`] longest links from every point of the footprint, where both ground
+/// pivots lie. The message names the sample by its time, the distance and what to change.
+fn check_reach(
+    target: &Target,
+    search: &SearchConfig,
+    scale: &Written<f64>,
+) -> Result<(), CliError> {
+    let reach = REACH_IN_LINKS * search.max_link;
+    let [lo, hi] = search.footprint;
+    let outside = |p: &[f64; 2]| {
+        let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
+        let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
+        dx.hypot(dy)
+    };
+    let (k, far) = target
+        .points
+        .iter()
+        .map(outside)
+        .enumerate()
+        .fold(
+            (0, 0.0),
+            |best, (k, d)| if d > best.1 { (k, d) } else { best },
+        );
+    if far <= reach {
+        return Ok(());
+    }
+    let p = target.points[k];
+    Err(CliError::Usage(format!(
+        "the target (--scale {scale}) is out of reach: its point at t = {:.3} s, ({:.3}, {:.3}) m, is {far:.3} m from the footprint (x {} to {} m, y {} to {} m), and a footplate is at most {REACH_IN_LINKS} x max_link_m = {reach:.3} m from its crank pivot; scale the target down, or raise max_link_m or widen the footprint in --config",
+        target.t[k],
+        p[0],
+        p[1],
+        lo[0],
+        hi[0],
+        lo[1],
+        hi[1],
+    )))
+}
+
 impl Problem {
     /// The problem of `args` and `settings`.
     ///
@@ -174,6 +219,7 @@ impl Problem {
         if args.scale.get() != 1.0 {
             target.points = scale_about_centroid(&target.points, args.scale.get());
         }
+        check_reach(&target, &settings.search, &args.scale)?;
         let (load, stance) = match settings.load {
             LoadSource::Stride => (load, Some(stance)),
             LoadSource::None => (vec![[0.0; 2]; target.t.len()], None),

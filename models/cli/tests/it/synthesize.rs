@@ -402,6 +402,14 @@ fn bad_options_name_the_flag_and_the_value_and_write_nothing() {
             ["--scale", "`inf` is not a finite number"],
         ),
         (
+            // The stride twenty times over: 14 m long, beyond any four-bar of 1 m links.
+            &["--scale", "20"],
+            [
+                "the target (--scale 20) is out of reach",
+                "a footplate is at most 3 x max_link_m = 3.000 m from its crank pivot",
+            ],
+        ),
+        (
             &["--budget", "999"],
             ["--budget", "`999` must be at least 1000 evaluations"],
         ),
