@@ -4,7 +4,8 @@
 //!
 //! - [`Linkage`]: the trait every generated model implements (kinematics and dynamics, generic
 //!   over the scalar); [`WristIk`]: the wrist inverse kinematics, implemented only by models
-//!   whose crank tip carries a dyad.
+//!   whose crank tip carries a dyad; [`ModelVisitor`]: what the list of a `linkage!`
+//!   invocation's models (its generated `for_each_model`) hands each model to.
 //! - [`Terms`]: every dynamics term at one state; [`Pose`] / [`PoseView`]: every point, link
 //!   angle and centre of mass in fixed-size storage ([`PoseBuf`] on the heap, with `alloc`).
 //! - [`Real`]: the scalar (`f32`, `f64`, and with `std` the dual numbers of [`num_dual`]).
@@ -41,7 +42,7 @@ pub mod lanes;
 
 pub use error::{LinkageError, OutOfReach};
 pub use linkage::{
-    IkResult, IkSolution, Input, Linkage, OpCounts, Terms, WristCapability, WristIk,
+    IkResult, IkSolution, Input, Linkage, ModelVisitor, OpCounts, Terms, WristCapability, WristIk,
 };
 pub use mechanism::{Along, Guide, PointKind, Side};
 #[cfg(feature = "alloc")]

@@ -227,6 +227,16 @@ pub trait Linkage {
     }
 }
 
+/// What visits the models of a `linkage!` invocation: the function `for_each_model` that the
+/// invocation generates calls [`ModelVisitor::visit`] once per model, in the order written,
+/// each made with its defaults. A program lists its models from it
+/// (`linkage_sim::boxed_models` collects them as object-safe views) and a test that covers
+/// every model runs on it.
+pub trait ModelVisitor {
+    /// Called with each model.
+    fn visit<L: Linkage + 'static>(&mut self, model: L);
+}
+
 /// The wrist inverse kinematics: generated for a model whose crank tip carries a dyad (the
 /// wrist) whose other centre is a ground point, absent otherwise.
 pub trait WristIk: Linkage {

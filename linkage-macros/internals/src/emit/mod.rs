@@ -58,6 +58,21 @@ pub fn model(model: &Model, derivation: &Derivation) -> TokenStream {
     }
 }
 
+/// `for_each_model`, the one list of the invocation's models: it hands each, made with its
+/// defaults, to a `linkage_runtime::ModelVisitor`, in the order written.
+pub fn model_list(models: &[Model]) -> TokenStream {
+    let names = models.iter().map(|m| &m.name);
+    quote! {
+        /// Calls `visitor` with every model of this `linkage!` invocation, each made with its
+        /// defaults (the file's values of its parameters), in the order written: the one list
+        /// of them, from which a program or a test that covers every model takes them.
+        #[allow(dead_code, unused_variables)]
+        pub fn for_each_model<V: ::linkage_runtime::ModelVisitor>(visitor: &mut V) {
+            #( visitor.visit(<#names as ::core::default::Default>::default()); )*
+        }
+    }
+}
+
 /// What a failed description still defines: the bare struct, so that code using it reports
 /// no follow-on errors about a missing type.
 pub fn fallback(ast: &ModelAst) -> TokenStream {
