@@ -37,10 +37,10 @@ pub mod test_models;
 
 pub use linkage_runtime::{
     Along, ComputedTorque, ControlError, Guide, IkResult, IkSolution, Impedance, Input,
-    JointSample, LinkDef, Linkage, LinkageError, MassElement, Mechanism, OpCounts, OutOfReach, Pd,
-    PdGravity, PointDef, PointKind, PoseBuf, PoseView, Side, Terms,
+    JointSample, LinkDef, Linkage, LinkageError, MassElement, Mechanism, ModelVisitor, OpCounts,
+    OutOfReach, Pd, PdGravity, PointDef, PointKind, PoseBuf, PoseView, Side, Terms,
 };
-pub use model::Model;
+pub use model::{boxed_models, Boxed, Model};
 
 pub use angle::{wrap_angle, wrap_angle_deg};
 pub use four_bar::{

@@ -2,7 +2,8 @@
 //! time (the study, the command-line program) or wraps one (a plant with a foot mass).
 
 use linkage_runtime::{
-    IkResult, Input, Linkage, LinkageError, Mechanism, OpCounts, PoseBuf, Terms, WristCapability,
+    IkResult, Input, Linkage, LinkageError, Mechanism, ModelVisitor, OpCounts, PoseBuf, Terms,
+    WristCapability,
 };
 
 /// An object-safe, `f64` view of a model. Every [`Linkage`] is one; the optional capabilities
@@ -35,6 +36,23 @@ pub trait Model {
             .zip(qd)
             .map(|(&q, &qd)| self.terms(q, qd))
             .collect()
+    }
+}
+
+/// Every model that a `linkage!` invocation's generated `for_each_model` lists, as object-safe
+/// views, in its order: `boxed_models(models::for_each_model)`.
+pub fn boxed_models(for_each_model: impl FnOnce(&mut Boxed)) -> Vec<Box<dyn Model>> {
+    let mut boxed = Boxed(Vec::new());
+    for_each_model(&mut boxed);
+    boxed.0
+}
+
+/// The [`ModelVisitor`] behind [`boxed_models`]: each model it visits, boxed.
+pub struct Boxed(Vec<Box<dyn Model>>);
+
+impl ModelVisitor for Boxed {
+    fn visit<L: Linkage + 'static>(&mut self, model: L) {
+        self.0.push(Box::new(model));
     }
 }
 

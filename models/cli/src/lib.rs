@@ -1,5 +1,6 @@
 //! The `linkage` command-line program: argument parsing and the subcommands, over the models
-//! of the models file ([`registry`]).
+//! of a [`Registry`]: the models file's, or those a user crate declares with its own
+//! `linkage!` invocation, whose program is then `linkage_cli::main(my_models::for_each_model)`.
 //!
 //! Each subcommand lives in its own module with an `Args` struct (clap derive) and a
 //! `run(model, &args, out)` function that writes to `out`; [`Command`] lists them. To add a
@@ -18,25 +19,22 @@ pub mod study;
 pub mod synthesize;
 pub mod table;
 
-use clap::{Parser, Subcommand};
-use linkage_sim::Model;
+use clap::{CommandFactory, FromArgMatches, Subcommand};
+use linkage_sim::Boxed;
 pub use linkage_study::written::Written;
-pub use registry::{all, by_name, cli_name};
+pub use registry::{cli_name, Registry};
 use std::io::{self, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-/// The model used when `--model` is not given.
-pub const DEFAULT_MODEL: &str = "gait-trainer";
-
-/// Kinematics and dynamics of the planar linkages of the models file.
-#[derive(Debug, Parser)]
+/// Kinematics and dynamics of planar linkages.
+#[derive(Debug, clap::Parser)]
 #[command(name = "linkage", version, arg_required_else_help = true)]
 pub struct Cli {
-    /// The model to use (see `linkage models`).
-    #[arg(long, global = true, value_name = "NAME", default_value = DEFAULT_MODEL,
-          value_parser = parse_model_name)]
-    pub model: String,
+    // `Cli::parse_with` accepts the names of its registry's models only.
+    /// The model to use (see `linkage models`; default: the first listed).
+    #[arg(long, global = true, value_name = "NAME")]
+    pub model: Option<String>,
 
     #[command(subcommand)]
     pub command: Command,
@@ -120,26 +118,6 @@ impl From<io::Error> for CliError {
     }
 }
 
-/// The kebab-case names of every model, comma separated.
-pub fn known_models() -> String {
-    crate::all()
-        .iter()
-        .map(|m| crate::cli_name(m.as_ref()))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// clap value parser for `--model`: accepts a name [`crate::by_name`] knows.
-pub fn parse_model_name(name: &str) -> Result<String, String> {
-    match crate::by_name(name) {
-        Some(_) => Ok(name.to_string()),
-        None => Err(format!(
-            "unknown model `{name}`; known models: {}",
-            known_models()
-        )),
-    }
-}
-
 /// clap value parser for a finite `f64` (rejects NaN and infinities), kept as typed so that a
 /// later error can show it so ([`Written`]).
 pub fn parse_finite(s: &str) -> Result<Written<f64>, String> {
@@ -156,25 +134,36 @@ pub fn parse_finite(s: &str) -> Result<Written<f64>, String> {
     })
 }
 
-/// Runs the parsed command line, writing the result to `out`.
-pub fn run(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
-    let model = crate::by_name(&cli.model).ok_or_else(|| {
-        CliError::Usage(format!(
-            "unknown model `{}`; known models: {}",
-            cli.model,
-            known_models()
-        ))
-    })?;
-    let model: &dyn Model = model.as_ref();
+impl Cli {
+    /// Parses `args` (the program's name first) with `--model` naming one of `registry`'s
+    /// models, or returns clap's error.
+    pub fn parse_with<T>(
+        registry: &Registry,
+        args: impl IntoIterator<Item = T>,
+    ) -> clap::error::Result<Cli>
+    where
+        T: Into<std::ffi::OsString> + Clone,
+    {
+        let command = Cli::command().mut_arg("model", |a| a.value_parser(registry.name_parser()));
+        Cli::from_arg_matches(&command.try_get_matches_from(args)?)
+    }
+}
+
+/// Runs the parsed command line on `registry`'s models, writing the result to `out`.
+pub fn run(registry: &Registry, cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
+    let (model, name) = match &cli.model {
+        Some(name) => (registry.get(name).map_err(CliError::Usage)?, name.clone()),
+        None => (registry.default_model(), cli_name(registry.default_model())),
+    };
     match &cli.command {
-        Command::Table(args) => table::run(model, &cli.model, args, out),
-        Command::Ik(args) => ik::run(model, &cli.model, args, out),
-        Command::Models => list::run(out),
+        Command::Table(args) => table::run(model, &name, args, out),
+        Command::Ik(args) => ik::run(model, &name, args, out),
+        Command::Models => list::run(registry, out),
         Command::Source => source::run(model, out),
         Command::Study(args) => study::run(model, args, out),
         Command::Simulate(args) => simulate::run(model, args, out),
         Command::Export(args) => export::run(model, args, out),
-        Command::Synthesize(args) => synthesize::run(model, &cli.model, args, out),
+        Command::Synthesize(args) => synthesize::run(model, &name, args, out),
     }
 }
 
@@ -191,12 +180,15 @@ pub fn write_output(
     }
 }
 
-/// The program: parses `std::env::args`, runs, reports errors on stderr.
-pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+/// The program over the models `for_each_model` lists (the generated function of a `linkage!`
+/// invocation: `models::for_each_model`, or a user crate's own): parses the command line,
+/// runs, reports errors on stderr.
+pub fn main(for_each_model: impl FnOnce(&mut Boxed)) -> ExitCode {
+    let registry = Registry::new(for_each_model);
+    let cli = Cli::parse_with(&registry, std::env::args_os()).unwrap_or_else(|e| e.exit());
     let stdout = io::stdout();
     let mut out = io::BufWriter::new(stdout.lock());
-    let result = run(&cli, &mut out).and_then(|()| out.flush().map_err(CliError::from));
+    let result = run(&registry, &cli, &mut out).and_then(|()| out.flush().map_err(CliError::from));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // `linkage table | head`: the reader went away, nothing more to say.
@@ -215,7 +207,6 @@ mod tests {
 
     #[test]
     fn cli_definition_is_consistent() {
-        use clap::CommandFactory;
         Cli::command().debug_assert();
     }
 }

@@ -1,17 +1,18 @@
-//! `linkage models`: the models of the models file.
+//! `linkage models`: the models of the registry.
 
-use super::{CliError, DEFAULT_MODEL};
+use super::{CliError, Registry};
 use std::io::Write;
 
 /// One line per model: CLI name, model name, number of points, `terms` operation counts, the
-/// input's unit (`input: rad` for a crank, `input: m` for a linear input).
-pub fn run(out: &mut dyn Write) -> Result<(), CliError> {
-    let models = crate::all();
+/// input's unit (`input: rad` for a crank, `input: m` for a linear input); the first is the
+/// default.
+pub fn run(registry: &Registry, out: &mut dyn Write) -> Result<(), CliError> {
+    let models = registry.models();
     let names: Vec<String> = models.iter().map(|m| crate::cli_name(m.as_ref())).collect();
     let w_cli = names.iter().map(String::len).max().unwrap_or(0);
     let w_name = models.iter().map(|m| m.name().len()).max().unwrap_or(0);
     for (model, cli) in models.iter().zip(&names) {
-        let default = if cli == DEFAULT_MODEL {
+        let default = if model.name() == registry.default_model().name() {
             " (default)"
         } else {
             ""

@@ -227,13 +227,14 @@ fn unknown_model_lists_the_models() {
 #[test]
 fn models_lists_every_model_of_the_registry() {
     let text = stdout(&["models"]);
-    let all = linkage_cli::all();
+    let registry = linkage_cli::Registry::models_file();
+    let all = registry.models();
     assert!(
         all.len() >= 8,
         "the models file ships at least eight models"
     );
     assert_eq!(text.lines().count(), all.len(), "{text}");
-    for model in &all {
+    for model in all {
         let cli = linkage_cli::cli_name(model.as_ref());
         assert!(
             text.lines()
@@ -243,7 +244,7 @@ fn models_lists_every_model_of_the_registry() {
         );
     }
     assert!(text.contains("5 points") && text.contains("mul"));
-    for model in &all {
+    for model in all {
         let cli = linkage_cli::cli_name(model.as_ref());
         let line = text
             .lines()
@@ -348,7 +349,7 @@ fn simulate_keeps_the_energy_of_a_free_swing() {
     // 1e-9 J (4e-14 to 6.4e-12 J seen over the models); tolerance 1e-8 J, against energy
     // swings of order 1-10 J.
     // A linear input (q in m) starts at 0.3 m from rest and at -0.05 m at 0.5 m/s.
-    for model in linkage_cli::all() {
+    for model in linkage_cli::Registry::models_file().models() {
         let name = linkage_cli::cli_name(model.as_ref());
         let starts = match model.input() {
             Input::Revolute => [("--q0-deg", "30", "0"), ("--q0-deg", "120", "5")],
@@ -646,7 +647,7 @@ fn argument_errors_show_the_value_as_typed() {
 
 #[test]
 fn export_mjcf_writes_every_model_with_its_bodies_connects_and_start() {
-    for model in linkage_cli::all() {
+    for model in linkage_cli::Registry::models_file().models() {
         let name = linkage_cli::cli_name(model.as_ref());
         let mech = model.mechanism();
         let (starts, joint, motor) = match model.input() {

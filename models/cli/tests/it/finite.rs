@@ -12,7 +12,7 @@
 //! has a wrist) `wrist_ik` at the wrist of the pose, at a random point near it and at a
 //! random point anywhere.
 
-use linkage_cli::registry;
+use linkage_cli::Registry;
 use linkage_sim::{dead_centres, Input, Model};
 use linkage_study::stroke;
 use std::f64::consts::PI;
@@ -102,7 +102,8 @@ fn check(m: &dyn Model, rng: &mut Rng, special: &[f64]) -> Result<bool, String> 
 
 #[test]
 fn every_ok_answer_of_every_model_is_finite() {
-    let models = registry::all();
+    let registry = Registry::models_file();
+    let models = registry.models();
     assert!(models.len() >= 8, "{} models", models.len());
     let n = states_per_model();
     for (k, m) in models.iter().enumerate() {
