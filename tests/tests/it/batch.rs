@@ -1,14 +1,12 @@
 //! Batch evaluation in SIMD lanes (`Linkage::terms_batch`, `Linkage::footplate_batch`) against
 //! the scalar calls, state by state: bit for bit the same result (the same error where the
-//! scalar call fails, the same terms where it succeeds), for every model of the models file,
-//! in batches that mix failing and passing states and of every tail length.
+//! scalar call fails, the same terms where it succeeds), for every model of the models file
+//! (its generated list, `models::for_each_model`), in batches that mix failing and passing
+//! states and of every tail length.
 
 use linkage_runtime::lanes::Batch;
-use linkage_runtime::{Input, Linkage};
-use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
-};
+use linkage_runtime::{Input, Linkage, ModelVisitor};
+use models::{GaitTrainer, LinearRocker};
 
 /// A deterministic spread of states: `q` over `[lo, hi)`, `qd` over `[-5, 5)`, with a NaN `q`
 /// and an infinite `qd` among them.
@@ -55,22 +53,6 @@ fn compare<L: Linkage, S: Batch>(m: &L, q: &[S], qd: &[S]) -> usize {
     failed
 }
 
-macro_rules! every_model {
-    ($f:ident) => {{
-        $f(&GaitTrainer);
-        $f(&GaitTrainerParametric::default());
-        $f(&CrankRocker);
-        $f(&DragLink);
-        $f(&CrankDisc);
-        $f(&JansenLeg);
-        $f(&WattSixBar);
-        $f(&StephensonSixBar);
-        $f(&OffsetSliderCrank);
-        $f(&QuickReturn);
-        $f(&LinearRocker);
-    }};
-}
-
 /// `q` over a turn and more either side, or over the linear input's stroke and beyond it (the
 /// `LinearRocker` closes for `q` in [-0.162, 0.862] m, so about a fifth of its states fail).
 fn range<L: Linkage>() -> (f64, f64) {
@@ -80,28 +62,35 @@ fn range<L: Linkage>() -> (f64, f64) {
     }
 }
 
-#[test]
-fn f64_lanes_match_the_scalar_calls() {
-    fn check<L: Linkage>(m: &L) {
+/// [`compare`] at 4001 states over [`range`] of every model it visits, in `f32` lanes or in
+/// `f64` lanes.
+struct Lanes {
+    f32: bool,
+}
+
+impl ModelVisitor for Lanes {
+    fn visit<L: Linkage + 'static>(&mut self, m: L) {
         let (lo, hi) = range::<L>();
         let (q, qd) = states(4001, lo, hi);
-        let failed = compare(m, &q, &qd);
-        println!("{} f64: {failed} of 4001 states failed", L::NAME);
+        let (failed, lanes) = if self.f32 {
+            let q: Vec<f32> = q.iter().map(|&x| x as f32).collect();
+            let qd: Vec<f32> = qd.iter().map(|&x| x as f32).collect();
+            (compare(&m, &q, &qd), "f32")
+        } else {
+            (compare(&m, &q, &qd), "f64")
+        };
+        println!("{} {lanes}: {failed} of 4001 states failed", L::NAME);
     }
-    every_model!(check);
+}
+
+#[test]
+fn f64_lanes_match_the_scalar_calls() {
+    models::for_each_model(&mut Lanes { f32: false });
 }
 
 #[test]
 fn f32_lanes_match_the_scalar_calls() {
-    fn check<L: Linkage>(m: &L) {
-        let (lo, hi) = range::<L>();
-        let (q, qd) = states(4001, lo, hi);
-        let q: Vec<f32> = q.iter().map(|&x| x as f32).collect();
-        let qd: Vec<f32> = qd.iter().map(|&x| x as f32).collect();
-        let failed = compare(m, &q, &qd);
-        println!("{} f32: {failed} of 4001 states failed", L::NAME);
-    }
-    every_model!(check);
+    models::for_each_model(&mut Lanes { f32: true });
 }
 
 /// Every length from 0 to 19 (whole vectors and every tail), with failing states (out of the

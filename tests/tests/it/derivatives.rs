@@ -1,5 +1,6 @@
 //! The generated dynamics against numerical differentiation of the generated kinematics, for
-//! every model of the models file and for random geometries (through runtime parameters).
+//! every model of the models file (its generated list, `models::for_each_model`) and for
+//! random geometries (through runtime parameters).
 //!
 //! Step and tolerance: central differences with step h have truncation error f''' h^2 / 6 and
 //! rounding error ~ eps |f| / h. For these linkages (metres, radians, kg) the third
@@ -17,13 +18,13 @@
 
 use crate::common;
 
-use common::{hard_pick, random_gait_trainer, Domain};
+use common::{domain_of, hard_pick, random_gait_trainer, Domain};
 use linkage_runtime::num_dual::Dual64;
-use linkage_runtime::{Linkage, Mechanism, PoseView, WristIk};
+use linkage_runtime::{Input, Linkage, Mechanism, ModelVisitor, PoseView, WristCapability};
+use linkage_sim::test_models::HardPick;
 use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric,
-    GaitTrainerParametricParams, JansenLeg, LinearRocker, OffsetSliderCrank, QuickReturn,
-    StephensonSixBar, WattSixBar,
+    CrankDisc, CrankRocker, GaitTrainer, GaitTrainerParametric, GaitTrainerParametricParams,
+    OffsetSliderCrank, QuickReturn, WattSixBar,
 };
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -248,12 +249,17 @@ fn ik_tolerance(d: f64) -> f64 {
     1e-9 + 64.0 * f64::EPSILON / d.max(f64::EPSILON.sqrt())
 }
 
-/// Inverse kinematics of the forward wrist returns q on the crank tip's side, to
-/// [`ik_tolerance`].
-fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> {
+/// Inverse kinematics of the forward wrist (`m`'s `wrist`) returns q on the crank tip's side,
+/// to [`ik_tolerance`].
+fn ik_round_trip<L: Linkage>(
+    m: &L,
+    wrist: WristCapability<L>,
+    q: f64,
+    dead: &[f64],
+) -> Result<(), String> {
     let mech = m.mechanism();
     let pose = m.pose(q).unwrap();
-    let w = pose.point(L::WRIST_POINT).unwrap();
+    let w = pose.point(wrist.point).unwrap();
     let crank = &mech.links[mech.crank_link()];
     let (pivot, tip) = (
         pose.points()[crank.points[0]],
@@ -271,7 +277,7 @@ fn ik_round_trip<L: WristIk>(m: &L, q: f64, dead: &[f64]) -> Result<(), String> 
     // `h^2 ~ L^2 d^2`, is within the round-off `eps L^2` of 0; the inverse kinematics takes such
     // circles as touching (`TOUCH_ROUNDING` in the generator), so every pose's wrist has its
     // crank angles, exactly at a dead centre too.
-    let sols = m.wrist_ik(w).map_err(|e| e.to_string())?;
+    let sols = (wrist.ik)(m, w).map_err(|e| e.to_string())?;
     let sol = sols.iter().find(|s| s.branch == side).unwrap();
     if wrap(sol.q - q).abs() <= ik_tolerance(distance) {
         Ok(())
@@ -296,97 +302,65 @@ fn any_qd() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// How far (rad, or m for a linear input) the finite-difference check keeps from a loop limit.
-/// Near a limit at distance delta the terms grow like delta^(-1/2) and their derivatives like
-/// delta^(-n-1/2), so central differences of step H lose accuracy as (H / delta)^2; at
-/// delta >= 0.05 that is below 1e-7, inside the tolerance. The checks that compare values
-/// go to 1e-6 of the limits.
-const FD_MARGIN: f64 = 0.05;
-
-macro_rules! model_properties {
-    ($module:ident, $model:expr) => {
-        model_properties!($module, $model, margin FD_MARGIN);
-    };
-    ($module:ident, $model:expr, margin $margin:expr) => {
-        mod $module {
-            use super::*;
-
-            /// The model's domain, found once.
-            pub(super) fn domain() -> &'static Domain {
-                static DOMAIN: std::sync::OnceLock<Domain> = std::sync::OnceLock::new();
-                DOMAIN.get_or_init(|| Domain::of(&$model).unwrap())
-            }
-
-            proptest! {
-                #[test]
-                fn dynamics_match_finite_differences(pick in hard_pick(), qd in any_qd()) {
-                    let m = $model;
-                    let domain = domain().inset($margin).unwrap();
-                    let (q, _) = domain.sample(pick);
-                    // A dead centre's neighbour 10^-u away can be nearer a loop limit than the
-                    // margin (none of the file's crank models has limits).
-                    prop_assume!(domain.contains(q));
-                    if let Err(e) = check_state(&m, q, qd) { prop_assert!(false, "{}", e); }
-                }
-
-                #[test]
-                fn dual_numbers_agree_with_symbolic_derivatives(pick in hard_pick()) {
-                    let m = $model;
-                    let (q, _) = domain().sample(pick);
-                    if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
-                }
-
-                #[test]
-                fn loop_closes(pick in hard_pick()) {
-                    let m = $model;
-                    let (q, _) = domain().sample(pick);
-                    // Lengths in metres through a few dozen operations: 1e-12 m, at a toggle
-                    // too (an error in the dyad's height moves the point along its circles).
-                    let r = closure_residual(&m, q);
-                    prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
-                }
-            }
-        }
-    };
-    ($module:ident, $model:expr, with wrist) => {
-        mod $module {
-            use super::*;
-            model_properties!(kinematics_and_dynamics, $model);
-            proptest! {
-                #[test]
-                fn inverse_kinematics_returns_q(pick in hard_pick()) {
-                    let m = $model;
-                    let (q, _) = kinematics_and_dynamics::domain().sample(pick);
-                    let dead = kinematics_and_dynamics::domain().dead_centres();
-                    if let Err(e) = ik_round_trip(&m, q, dead) {
-                        prop_assert!(false, "{}", e);
-                    }
-                }
-            }
-        }
-    };
+/// How far the finite-difference check keeps from a loop limit: rad for a crank, m for a
+/// linear input. Near a limit at distance delta the terms grow like delta^(-1/2) and their
+/// derivatives like delta^(-n-1/2), so central differences of step H lose accuracy as
+/// (H / delta)^2; at delta >= 0.05 that is below 1e-7, inside the tolerance. A linear input
+/// (the linear rocker, over the stroke where its loop closes, -0.162 m to 0.862 m, where
+/// coupler and rocker stretch straight) keeps 4 cm: closer to the limits d11 grows steeply
+/// and central differences of step 1e-5 m lose the 1e-6 relative accuracy the checks ask for
+/// (at -0.1557 m dd11 is off by 2.2e-6 relative). The checks that compare values go to 1e-6
+/// of the limits.
+fn fd_margin(input: Input) -> f64 {
+    match input {
+        Input::Revolute => FD_MARGIN,
+        Input::Prismatic => 0.04,
+    }
 }
 
-model_properties!(gait_trainer, GaitTrainer, with wrist);
-model_properties!(crank_rocker, CrankRocker, with wrist);
-// A double crank: no dead centres (its crank and coupler are never collinear).
-model_properties!(drag_link, DragLink, with wrist);
-// No wrist: its dyad hangs on a rigid point of the crank.
-model_properties!(crank_disc, CrankDisc);
-// Sliders and slots (no wrist: no dyad joins the crank tip to a ground point).
-model_properties!(offset_slider_crank, OffsetSliderCrank);
-model_properties!(quick_return, QuickReturn);
-// A linear input: q in metres, over the stroke where the rocker's loop closes (-0.162 m to
-// 0.862 m, where coupler and rocker stretch straight); the finite-difference check keeps 4 cm
-// from each end: closer to the limits d11 grows steeply and central differences of step 1e-5 m
-// lose the 1e-6 relative accuracy the checks ask for (at -0.1557 m dd11 is off by 2.2e-6
-// relative).
-model_properties!(linear_rocker, LinearRocker, margin 0.04);
-// The six-bars and the Jansen leg: their first dyad joins the crank tip to a ground pivot, so
-// each has a wrist (U for the leg, O2 for the six-bars).
-model_properties!(jansen_leg, JansenLeg, with wrist);
-model_properties!(watt_six_bar, WattSixBar, with wrist);
-model_properties!(stephenson_six_bar, StephensonSixBar, with wrist);
+/// [`fd_margin`] of a crank, and of the random geometries.
+const FD_MARGIN: f64 = 0.05;
+
+/// Every check of one model at the input `pick` draws from its domain: the finite differences
+/// at speed `qd`, [`fd_margin`] from loop limits (a dead centre's neighbour 10^-u away can be
+/// nearer a limit than that: not checked; none of the file's crank models has limits), and at
+/// any draw the dual numbers, loop closure and, where the model has a wrist, its inverse
+/// kinematics. `Err` says what failed.
+fn check_model<L: Linkage>(m: &L, pick: HardPick, qd: f64) -> Result<(), String> {
+    let domain = domain_of(m);
+    let inset = domain.inset(fd_margin(L::INPUT)).unwrap();
+    let (q, _) = inset.sample(pick);
+    if inset.contains(q) {
+        check_state(m, q, qd)?;
+    }
+    let (q, _) = domain.sample(pick);
+    check_dual(m, q)?;
+    // Lengths in metres through a few dozen operations: 1e-12 m, at a toggle too (an error in
+    // the dyad's height moves the point along its circles).
+    let r = closure_residual(m, q);
+    if r >= 1e-12 {
+        return Err(format!("closure residual {r} m at q = {q}"));
+    }
+    match L::WRIST {
+        Some(wrist) => ik_round_trip(m, wrist, q, domain.dead_centres()),
+        None => Ok(()),
+    }
+}
+
+/// [`check_model`] on every model it visits; the failures, each naming its model.
+struct EveryCheck {
+    pick: HardPick,
+    qd: f64,
+    failures: Vec<String>,
+}
+
+impl ModelVisitor for EveryCheck {
+    fn visit<L: Linkage + 'static>(&mut self, m: L) {
+        if let Err(e) = check_model(&m, self.pick, self.qd) {
+            self.failures.push(format!("{}: {e}", L::NAME));
+        }
+    }
+}
 
 proptest! {
     #![proptest_config(ProptestConfig {
@@ -395,6 +369,14 @@ proptest! {
         max_global_rejects: u32::MAX,
         ..ProptestConfig::default()
     })]
+    /// Every model of the models file against its derivatives, at the hard inputs.
+    #[test]
+    fn every_model_matches_its_derivatives(pick in hard_pick(), qd in any_qd()) {
+        let mut every = EveryCheck { pick, qd, failures: Vec::new() };
+        models::for_each_model(&mut every);
+        prop_assert!(every.failures.is_empty(), "{}", every.failures.join("\n"));
+    }
+
     /// Random geometries within +-15 % (Grashof or not) against central differences,
     /// [`FD_MARGIN`] from their loop limits; a geometry whose range is narrower than twice
     /// that is left to the value checks below, and so are the wide geometries (see
@@ -422,7 +404,8 @@ proptest! {
         if let Err(e) = check_dual(&m, q) { prop_assert!(false, "{}", e); }
         let r = closure_residual(&m, q);
         prop_assert!(r < 1e-12, "closure residual {} m at q = {}", r, q);
-        if let Err(e) = ik_round_trip(&m, q, domain.dead_centres()) { prop_assert!(false, "{}", e); }
+        let wrist = WristCapability::of();
+        if let Err(e) = ik_round_trip(&m, wrist, q, domain.dead_centres()) { prop_assert!(false, "{}", e); }
     }
 }
 

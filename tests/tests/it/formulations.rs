@@ -5,24 +5,21 @@
 //! run-time mechanism description alone (numeric velocity and acceleration analysis, free-body
 //! equations of every link solved with nalgebra). They share no code but the models file.
 //!
-//! Both are exact, so the comparison needs no margin: every model is checked at inputs from
+//! Both are exact, so the comparison needs no margin: every model of the models file (its
+//! generated list, `models::for_each_model`) is checked at inputs from
 //! [`common::Domain::sample`] (half uniform, a quarter within 10^-u of a loop limit, u uniform
 //! in [0, 6], a quarter at a dead centre, exactly or 10^-u to one side), with a tolerance that
 //! grows as the round-off of a dyad near its toggle does.
 
 use crate::common;
 
-use common::{hard_pick, random_gait_trainer, Domain};
-use linkage_runtime::{Linkage, PoseView};
+use common::{domain_of, hard_pick, random_gait_trainer, Domain};
+use linkage_runtime::{Input, Linkage, ModelVisitor, PoseView};
 use linkage_sim::inverse_dynamics;
 use linkage_sim::test_models::{near_toggle_rel, toggle_angle, HardPick};
 use linkage_sim::{FourBar, GrashofClass};
-use models::{
-    CrankDisc, CrankRocker, DragLink, GaitTrainer, JansenLeg, LinearRocker, OffsetSliderCrank,
-    QuickReturn, StephensonSixBar, WattSixBar,
-};
+use models::GaitTrainer;
 use proptest::prelude::*;
-use std::sync::Mutex;
 
 /// Agreement to 1e-9 relative: both are exact formulations evaluated in f64 through a few
 /// hundred operations (round-off ~1e-13 relative) and an SVD solve whose condition number
@@ -64,32 +61,40 @@ fn state() -> impl Strategy<Value = (HardPick, f64, f64, [f64; 2])> {
         .prop_map(|(pick, qd, qdd, (fx, fy))| (pick, qd, qdd, [fx, fy]))
 }
 
-/// The domain of a model of the file (by name: not for random geometries), found once.
-fn domain_of(m: &dyn linkage_sim::Model) -> &'static Domain {
-    static CACHE: Mutex<Vec<(&str, &Domain)>> = Mutex::new(Vec::new());
-    let mut cache = CACHE.lock().unwrap();
-    if let Some(&(_, d)) = cache.iter().find(|(name, _)| *name == m.name()) {
-        return d;
-    }
-    let d: &'static Domain = Box::leak(Box::new(Domain::of(m).unwrap()));
-    cache.push((m.name(), d));
-    d
-}
+/// A state of [`state`]: the pick of the input, speed, acceleration, footplate force.
+type State = (HardPick, f64, f64, [f64; 2]);
 
-/// [`agree`] at the input `pick` draws from `domain` (rejected where a dead centre's neighbour
-/// lies past a loop limit). `rate` scales speed and acceleration: 1 for a crank, 1/7.5 for a
-/// linear input (q in m: +-2 m/s, +-27 m/s^2).
+/// [`agree`] at the input `pick` draws from `domain`; `None` where it lies past a loop limit
+/// (a dead centre's neighbour can). Speed and acceleration are scaled for a linear input
+/// (q in m: by 1/7.5, +-2 m/s and +-27 m/s^2).
 fn agree_at<L: Linkage>(
     m: &L,
     domain: &Domain,
-    (pick, qd, qdd, f): (HardPick, f64, f64, [f64; 2]),
-    rate: f64,
-) -> Result<(), TestCaseError> {
+    (pick, qd, qdd, f): State,
+) -> Option<Result<(), String>> {
     let (q, _) = domain.sample(pick);
     if m.pose(q).is_err() {
-        return Err(TestCaseError::reject("past a loop limit"));
+        return None;
     }
-    agree(m, q, qd * rate, qdd * rate, f).map_err(TestCaseError::fail)
+    let rate = match L::INPUT {
+        Input::Revolute => 1.0,
+        Input::Prismatic => 1.0 / 7.5,
+    };
+    Some(agree(m, q, qd * rate, qdd * rate, f))
+}
+
+/// [`agree_at`] on every model it visits, at one state; the failures, each naming its model.
+struct Agree {
+    state: State,
+    failures: Vec<String>,
+}
+
+impl ModelVisitor for Agree {
+    fn visit<L: Linkage + 'static>(&mut self, m: L) {
+        if let Some(Err(e)) = agree_at(&m, domain_of(&m), self.state) {
+            self.failures.push(format!("{}: {e}", L::NAME));
+        }
+    }
 }
 
 proptest! {
@@ -100,53 +105,10 @@ proptest! {
         ..ProptestConfig::default()
     })]
     #[test]
-    fn offset_slider_crank_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&OffsetSliderCrank, domain_of(&OffsetSliderCrank), s, 1.0)?;
-    }
-
-    #[test]
-    fn quick_return_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&QuickReturn, domain_of(&QuickReturn), s, 1.0)?;
-    }
-
-    #[test]
-    fn linear_rocker_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&LinearRocker, domain_of(&LinearRocker), s, 1.0 / 7.5)?;
-    }
-
-    #[test]
-    fn gait_trainer_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&GaitTrainer, domain_of(&GaitTrainer), s, 1.0)?;
-    }
-
-    #[test]
-    fn crank_rocker_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&CrankRocker, domain_of(&CrankRocker), s, 1.0)?;
-    }
-
-    #[test]
-    fn drag_link_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&DragLink, domain_of(&DragLink), s, 1.0)?;
-    }
-
-    #[test]
-    fn crank_disc_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&CrankDisc, domain_of(&CrankDisc), s, 1.0)?;
-    }
-
-    #[test]
-    fn jansen_leg_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&JansenLeg, domain_of(&JansenLeg), s, 1.0)?;
-    }
-
-    #[test]
-    fn watt_six_bar_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&WattSixBar, domain_of(&WattSixBar), s, 1.0)?;
-    }
-
-    #[test]
-    fn stephenson_six_bar_lagrange_equals_newton_euler(s in state()) {
-        agree_at(&StephensonSixBar, domain_of(&StephensonSixBar), s, 1.0)?;
+    fn every_model_lagrange_equals_newton_euler(s in state()) {
+        let mut agree = Agree { state: s, failures: Vec::new() };
+        models::for_each_model(&mut agree);
+        prop_assert!(agree.failures.is_empty(), "{}", agree.failures.join("\n"));
     }
 
     /// Random geometries and mass properties ([`random_gait_trainer`]: crank-rockers, double
@@ -155,7 +117,10 @@ proptest! {
     #[test]
     fn random_geometries_lagrange_equals_newton_euler(m in random_gait_trainer(true), s in state()) {
         let Some(domain) = Domain::of(&m) else { return Err(TestCaseError::reject("closes nowhere")) };
-        agree_at(&m, &domain, s, 1.0)?;
+        match agree_at(&m, &domain, s) {
+            None => return Err(TestCaseError::reject("past a loop limit")),
+            Some(r) => r.map_err(TestCaseError::fail)?,
+        }
     }
 }
 
@@ -250,75 +215,39 @@ fn free_gait_trainer_conserves_energy_for_ten_seconds() {
     }
 }
 
-#[test]
-fn free_drag_link_conserves_energy_for_ten_seconds() {
-    let (drift, e0) = free_run(&DragLink, 0.3, 6.0, 5e-4, 10.0);
-    assert!(drift < 1e-6, "energy drift {drift} J from {e0} J");
+/// [`free_run`] of every model it visits, 10 s from two starts: a crank from 0.3 rad at
+/// 6 rad/s and from 2 rad at -10 rad/s; a linear input (q in m) from rest 0.25 m beyond where
+/// the linear rocker hangs straight down, and from -0.05 m at 0.5 m/s. The drifts beyond the
+/// bound, each naming its model.
+struct FreeRuns {
+    failures: Vec<String>,
 }
 
-#[test]
-fn free_crank_disc_conserves_energy_for_ten_seconds() {
-    let (drift, e0) = free_run(&CrankDisc, 0.3, 6.0, 5e-4, 10.0);
-    assert!(drift < 1e-6, "energy drift {drift} J from {e0} J");
-}
-
-#[test]
-fn free_jansen_leg_conserves_energy_for_ten_seconds() {
-    for (q0, qd0) in [(0.3, 6.0), (2.0, -10.0)] {
-        let (drift, e0) = free_run(&JansenLeg, q0, qd0, 5e-4, 10.0);
-        assert!(
-            drift < 1e-6,
-            "energy drift {drift} J from {e0} J (q0 = {q0})"
-        );
+impl ModelVisitor for FreeRuns {
+    fn visit<L: Linkage + 'static>(&mut self, m: L) {
+        let starts = match L::INPUT {
+            Input::Revolute => [(0.3, 6.0), (2.0, -10.0)],
+            Input::Prismatic => [(0.3, 0.0), (-0.05, 0.5)],
+        };
+        for (q0, qd0) in starts {
+            let (drift, e0) = free_run(&m, q0, qd0, 5e-4, 10.0);
+            if drift >= 1e-6 {
+                self.failures.push(format!(
+                    "{}: energy drift {drift} J from {e0} J (q0 = {q0}, qd0 = {qd0})",
+                    L::NAME
+                ));
+            }
+        }
     }
 }
 
 #[test]
-fn free_watt_six_bar_conserves_energy_for_ten_seconds() {
-    for (q0, qd0) in [(0.3, 6.0), (2.0, -10.0)] {
-        let (drift, e0) = free_run(&WattSixBar, q0, qd0, 5e-4, 10.0);
-        assert!(
-            drift < 1e-6,
-            "energy drift {drift} J from {e0} J (q0 = {q0})"
-        );
-    }
-}
-
-#[test]
-fn free_stephenson_six_bar_conserves_energy_for_ten_seconds() {
-    for (q0, qd0) in [(0.3, 6.0), (2.0, -10.0)] {
-        let (drift, e0) = free_run(&StephensonSixBar, q0, qd0, 5e-4, 10.0);
-        assert!(
-            drift < 1e-6,
-            "energy drift {drift} J from {e0} J (q0 = {q0})"
-        );
-    }
-}
-
-#[test]
-fn free_slider_models_conserve_energy_for_ten_seconds() {
-    let runs = [
-        (
-            "OffsetSliderCrank",
-            free_run(&OffsetSliderCrank, 0.3, 6.0, 5e-4, 10.0),
-        ),
-        (
-            "QuickReturn",
-            free_run(&QuickReturn, 2.0, -10.0, 5e-4, 10.0),
-        ),
-        // q in m: from rest 0.25 m beyond where the rocker hangs straight down.
-        (
-            "LinearRocker",
-            free_run(&LinearRocker, 0.3, 0.0, 5e-4, 10.0),
-        ),
-        (
-            "LinearRocker",
-            free_run(&LinearRocker, -0.05, 0.5, 5e-4, 10.0),
-        ),
-    ];
-    for (name, (drift, e0)) in runs {
-        assert!(drift < 1e-6, "{name}: energy drift {drift} J from {e0} J");
-    }
+fn every_free_model_conserves_energy_for_ten_seconds() {
+    let mut runs = FreeRuns {
+        failures: Vec::new(),
+    };
+    models::for_each_model(&mut runs);
+    assert!(runs.failures.is_empty(), "{}", runs.failures.join("\n"));
 }
 
 /// The check above can fail: the same integration with the Coriolis term dropped drifts by

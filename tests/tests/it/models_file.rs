@@ -15,11 +15,8 @@
 use linkage_runtime::{
     Along, Guide, LinkDef, Linkage, MassElement, Mechanism, PointDef, PointKind, Side,
 };
-use linkage_sim::{dead_centres, Input, Model, PoseView};
-use models::{
-    CrankRocker, DragLink, GaitTrainer, GaitTrainerParametric, JansenLeg, LinearRocker,
-    OffsetSliderCrank, QuickReturn, StephensonSixBar, WattSixBar,
-};
+use linkage_sim::{boxed_models, dead_centres, Input, Model, PoseView};
+use models::{GaitTrainer, GaitTrainerParametric, JansenLeg};
 use std::f64::consts::{PI, TAU};
 
 /// The runtime's hand-written unit-test fixtures (`gait_trainer()`, `FourBarModel`).
@@ -372,6 +369,60 @@ fn mid(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
 }
 
+/// `CrankDisc`: mm, deg, kg, kg m^2. Points O0, D, O1, P, C, F (0-5).
+fn crank_disc_by_hand() -> Hand {
+    // P = from O0, 120 mm at 40 deg from O0 -> O1 (the disc's frame, O0 -> O1);
+    // F = from P, 200 mm at 20 deg from P -> C (the coupler's frame, P -> C).
+    let (p, f) = (polar(0.12, 40.0), polar(0.2, 20.0));
+    Hand {
+        mech: Mechanism {
+            name: "CrankDisc",
+            points: vec![
+                ground("O0", [0.0, 0.0]),
+                ground("D", [0.4, 0.0]),
+                crank("O1", 0, 0.1),
+                rigid("P", 0, 0, 0.12, deg(40.0), (0, 2)),
+                // circle(P, 350) & circle(D, 300), left of P -> D.
+                dyad("C", (3, 0.35), (1, 0.3), Side::Left),
+                rigid("F", 1, 3, 0.2, deg(20.0), (3, 4)),
+            ],
+            links: vec![
+                // body disc on O0-O1: 6.0 kg, com at O0, 0.15 kg m^2; it carries the pin P.
+                link(
+                    "disc",
+                    &[0, 2, 3],
+                    &[[0.0, 0.0], [0.1, 0.0], p],
+                    &[(6.0, [0.0, 0.0], 0.15)],
+                    true,
+                ),
+                // body coupler on P-C: 1.5 kg, com at mid = (175, 0) mm, 0.015 kg m^2.
+                link(
+                    "coupler",
+                    &[3, 4, 5],
+                    &[[0.0, 0.0], [0.35, 0.0], f],
+                    &[(1.5, [0.175, 0.0], 0.015)],
+                    false,
+                ),
+                // body rocker on D-C: 1.2 kg, com at mid = (150, 0) mm, 0.009 kg m^2.
+                link(
+                    "rocker",
+                    &[1, 4],
+                    &[[0.0, 0.0], [0.3, 0.0]],
+                    &[(1.2, [0.15, 0.0], 0.009)],
+                    false,
+                ),
+            ],
+            footplate: 5,
+            gravity: 9.81,
+        },
+        coms: vec![
+            ComText::At("O0"),
+            ComText::Mid("P", "C"),
+            ComText::Mid("D", "C"),
+        ],
+    }
+}
+
 /// `JansenLeg`: cm, deg, kg, kg m^2 (1 cm = 0.01 m). Points O, P, M, U, V, L, K, F (0-7).
 fn jansen_leg_by_hand() -> Hand {
     // V = from P, 40.1 cm at 86.268308 deg from P -> U: in the frame P -> U of the upper
@@ -556,6 +607,89 @@ fn watt_six_bar_by_hand() -> Hand {
             ComText::Mid("O4", "O2"),
             ComText::Mid("O4", "O5"),
             ComText::Offset("O5", "O6", 0.15, 0.02),
+            ComText::Mid("O7", "O6"),
+        ],
+    }
+}
+
+/// `WattSixBarParametric` with its defaults: mm, deg, kg, kg m^2. Points O0, O4, O7, O1, O2,
+/// O5, O6, F (0-7).
+fn watt_six_bar_parametric_by_hand() -> Hand {
+    // O5 = from O4, 185 mm at 0 deg from O4 -> O2 (the output's frame, O4 -> O2);
+    // F = from O6, 176 mm at -54 deg from O5 -> O6 (the coupler's frame, O5 -> O6): as the
+    // gait trainer's O3, (438 + 176 cos 54, -176 sin 54) mm = (541.4502044, -142.3869910) mm.
+    let o5 = polar(0.185, 0.0);
+    let f = [0.541_450_204_403_475_2, -0.142_386_991_009_990_75];
+    Hand {
+        mech: Mechanism {
+            name: "WattSixBarParametric",
+            points: vec![
+                ground("O0", [0.0, 0.0]),
+                ground("O4", [0.05, 0.0]),
+                ground("O7", [0.5975, 0.33]),
+                crank("O1", 0, 0.15),
+                // circle(O1, 170) & circle(O4, 160), right of O1 -> O4.
+                dyad("O2", (3, 0.17), (1, 0.16), Side::Right),
+                rigid("O5", 2, 1, 0.185, deg(0.0), (1, 4)),
+                // circle(O5, 438) & circle(O7, 454), right of O5 -> O7.
+                dyad("O6", (5, 0.438), (2, 0.454), Side::Right),
+                rigid("F", 3, 6, 0.176, deg(-54.0), (5, 6)),
+            ],
+            links: vec![
+                link(
+                    "crank",
+                    &[0, 3],
+                    &[[0.0, 0.0], [0.15, 0.0]],
+                    &[(1.508, [0.075, 0.0], 0.002828)],
+                    true,
+                ),
+                link(
+                    "drag",
+                    &[3, 4],
+                    &[[0.0, 0.0], [0.17, 0.0]],
+                    &[(1.71, [0.085, 0.0], 0.004118)],
+                    false,
+                ),
+                // The bars O4-O2 and O4-O5, each com at its middle.
+                link(
+                    "output",
+                    &[1, 4, 5],
+                    &[[0.0, 0.0], [0.16, 0.0], o5],
+                    &[
+                        (1.609, [0.08, 0.0], 0.003432),
+                        (1.86, mid([0.0, 0.0], o5), 0.005306),
+                    ],
+                    false,
+                ),
+                // The bars O5-O6 and O6-F, each com at its middle.
+                link(
+                    "coupler",
+                    &[5, 6, 7],
+                    &[[0.0, 0.0], [0.438, 0.0], f],
+                    &[
+                        (4.404, [0.219, 0.0], 0.07041),
+                        (1.77, mid([0.438, 0.0], f), 0.004569),
+                    ],
+                    false,
+                ),
+                link(
+                    "rocker",
+                    &[2, 6],
+                    &[[0.0, 0.0], [0.454, 0.0]],
+                    &[(4.565, [0.227, 0.0], 0.07842)],
+                    false,
+                ),
+            ],
+            footplate: 7,
+            gravity: 9.81,
+        },
+        coms: vec![
+            ComText::Mid("O0", "O1"),
+            ComText::Mid("O1", "O2"),
+            ComText::Mid("O4", "O2"),
+            ComText::Mid("O4", "O5"),
+            ComText::Mid("O5", "O6"),
+            ComText::Mid("O6", "F"),
             ComText::Mid("O7", "O6"),
         ],
     }
@@ -807,23 +941,63 @@ fn linear_rocker_by_hand() -> Hand {
     }
 }
 
-/// Every model of the file, the generated one with its hand reading.
+/// The hand reading of the model called `name`; `None` for a model nobody has read yet.
+fn by_hand(name: &str) -> Option<Hand> {
+    Some(match name {
+        "GaitTrainer" => gait_trainer_by_hand("GaitTrainer"),
+        "GaitTrainerParametric" => gait_trainer_parametric_by_hand(),
+        "CrankRocker" => crank_rocker_by_hand(),
+        "DragLink" => drag_link_by_hand(),
+        "CrankDisc" => crank_disc_by_hand(),
+        "JansenLeg" => jansen_leg_by_hand(),
+        "WattSixBar" => watt_six_bar_by_hand(),
+        "StephensonSixBar" => stephenson_six_bar_by_hand(),
+        "WattSixBarParametric" => watt_six_bar_parametric_by_hand(),
+        "OffsetSliderCrank" => offset_slider_crank_by_hand(),
+        "QuickReturn" => quick_return_by_hand(),
+        "LinearRocker" => linear_rocker_by_hand(),
+        _ => return None,
+    })
+}
+
+/// Every model of the file (its generated list, `models::for_each_model`), the generated one
+/// with its hand reading. Panics naming every model without one.
 fn all_by_hand() -> Vec<(Box<dyn Model>, Hand)> {
-    vec![
-        (Box::new(GaitTrainer), gait_trainer_by_hand("GaitTrainer")),
-        (
-            Box::new(GaitTrainerParametric::default()),
-            gait_trainer_parametric_by_hand(),
-        ),
-        (Box::new(CrankRocker), crank_rocker_by_hand()),
-        (Box::new(DragLink), drag_link_by_hand()),
-        (Box::new(JansenLeg), jansen_leg_by_hand()),
-        (Box::new(WattSixBar), watt_six_bar_by_hand()),
-        (Box::new(StephensonSixBar), stephenson_six_bar_by_hand()),
-        (Box::new(OffsetSliderCrank), offset_slider_crank_by_hand()),
-        (Box::new(QuickReturn), quick_return_by_hand()),
-        (Box::new(LinearRocker), linear_rocker_by_hand()),
-    ]
+    let models = boxed_models(models::for_each_model);
+    let unread: Vec<&str> = models
+        .iter()
+        .map(|m| m.name())
+        .filter(|&name| by_hand(name).is_none())
+        .collect();
+    assert!(
+        unread.is_empty(),
+        "no hand reading of {unread:?}: write one in tests/tests/it/models_file.rs (`by_hand`)"
+    );
+    models
+        .into_iter()
+        .map(|m| {
+            let hand = by_hand(m.name()).unwrap();
+            (m, hand)
+        })
+        .collect()
+}
+
+/// The models that `linkage!` lists (`models::for_each_model`, which the program and every
+/// generic test iterate) are the models the file declares, in its order: the `pub Name {`
+/// lines of its text.
+#[test]
+fn the_generated_list_is_every_model_of_the_file() {
+    let text = include_str!("../../../models/src/lib.rs");
+    let declared: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("    pub ")?.strip_suffix(" {"))
+        .collect();
+    let listed: Vec<&str> = boxed_models(models::for_each_model)
+        .iter()
+        .map(|m| m.name())
+        .collect();
+    assert_eq!(listed, declared);
+    assert!(listed.len() >= 12, "{listed:?}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1092,6 +1266,25 @@ fn every_mechanism_is_the_models_file_read_by_hand() {
     }
 }
 
+/// A model has a wrist inverse kinematics exactly where the text's structure gives it: the first
+/// dyad whose circles are about the crank tip and a ground point (the generic tests check the
+/// inverse kinematics of every model that has one, so a wrist lost here would go unchecked).
+#[test]
+fn every_model_has_a_wrist_exactly_where_a_dyad_joins_its_crank_tip_and_a_ground_point() {
+    for (model, hand) in all_by_hand() {
+        let points = &hand.mech.points;
+        let crank = |i: usize| matches!(points[i].kind, PointKind::Crank { .. });
+        let ground = |i: usize| matches!(points[i].kind, PointKind::Ground { .. });
+        let wrist = points.iter().find_map(|p| match p.kind {
+            PointKind::Dyad { a, b, .. } if (crank(a) && ground(b)) || (crank(b) && ground(a)) => {
+                Some(p.name)
+            }
+            _ => None,
+        });
+        assert_eq!(model.wrist_name(), wrist, "{}", hand.mech.name);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Poses, energies: the generated code against the text
 // ---------------------------------------------------------------------------------------------
@@ -1137,50 +1330,44 @@ fn inputs(model: &dyn Model) -> Vec<f64> {
     }
 }
 
-/// A `rigid` line of the file: (model, from, distance m, angle deg, line from, line to, point).
-type RigidLine<'a> = (&'a dyn Model, &'a str, f64, f64, &'a str, &'a str, &'a str);
-
-/// The rigid points' meaning: `O3 = from O2, 176 at -54 from O1 -> O2` and its analogues, from
-/// the pose alone: the angle between the arm and its reference line, and the arm's length.
+/// The rigid points' meaning: `O3 = from O2, 176 at -54 from O1 -> O2` and its analogues (every
+/// `rigid` line of every hand reading), from the pose alone: the angle between the arm and its
+/// reference line, and the arm's length.
 #[test]
 fn rigid_points_sit_at_the_angle_and_distance_the_file_gives() {
-    let cases: [RigidLine; 9] = [
-        (&GaitTrainer, "O2", 0.176, -54.0, "O1", "O2", "O3"),
-        (
-            &GaitTrainerParametric::default(),
-            "O2",
-            0.176,
-            -54.0,
-            "O1",
-            "O2",
-            "O3",
-        ),
-        (&CrankRocker, "B", 0.250, 30.0, "B", "C", "P"),
-        (&DragLink, "O1", 0.150, 20.0, "O1", "O2", "O3"),
-        (&JansenLeg, "P", 0.401, 86.268308, "P", "U", "V"),
-        (&JansenLeg, "L", 0.49, 99.096268, "L", "K", "F"),
-        (&WattSixBar, "O4", 0.25, -45.0, "O4", "O2", "O5"),
-        (&WattSixBar, "O5", 0.15, 30.0, "O5", "O6", "F"),
-        (&StephensonSixBar, "O1", 0.2, -30.0, "O1", "O2", "P"),
-    ];
-    for (m, from, d, a, l0, l1, p) in cases {
-        for q in turn() {
-            let pose = m.pose(q).unwrap();
-            let (pf, pp) = (point(&pose, from), point(&pose, p));
-            let arm = dir(sub(pp, pf));
-            let line = dir(sub(point(&pose, l1), point(&pose, l0)));
-            let err = wrap(arm - line - deg(a));
-            assert!(
-                err.abs() < POSE_TOL,
-                "{}: angle({p} - {from}) - angle({l1} - {l0}) is {} deg, want {a} at q = {q}",
-                m.name(),
-                wrap(arm - line).to_degrees()
-            );
-            assert!(
-                (dist(pp, pf) - d).abs() < POSE_TOL,
-                "{} at q = {q}",
-                m.name()
-            );
+    for (m, hand) in all_by_hand() {
+        let name = |i: usize| hand.mech.points[i].name;
+        for p in &hand.mech.points {
+            let PointKind::Rigid {
+                from,
+                distance,
+                angle,
+                line: (l0, l1),
+                ..
+            } = p.kind
+            else {
+                continue;
+            };
+            let (from, l0, l1, p) = (name(from), name(l0), name(l1), p.name);
+            for q in turn() {
+                let pose = m.pose(q).unwrap();
+                let (pf, pp) = (point(&pose, from), point(&pose, p));
+                let arm = dir(sub(pp, pf));
+                let line = dir(sub(point(&pose, l1), point(&pose, l0)));
+                let err = wrap(arm - line - angle);
+                assert!(
+                    err.abs() < POSE_TOL,
+                    "{}: angle({p} - {from}) - angle({l1} - {l0}) is {} deg, want {} at q = {q}",
+                    m.name(),
+                    wrap(arm - line).to_degrees(),
+                    angle.to_degrees()
+                );
+                assert!(
+                    (dist(pp, pf) - distance).abs() < POSE_TOL,
+                    "{} {p} at q = {q}",
+                    m.name()
+                );
+            }
         }
     }
 }
@@ -1472,15 +1659,17 @@ fn dead_centre_by_hand(hand: &Hand, extended: bool) -> Option<f64> {
 
 #[test]
 fn dead_centres_are_the_law_of_cosines() {
-    // The slider models have no four-bar (and no dyad on the crank tip): no dead centres to
-    // check here (the offset slider-crank's are in `sliders.rs`).
+    // The four-bars: the first dyad hangs on the crank tip. Not the slider models (no dyad on
+    // the crank tip; the offset slider-crank's dead centres are in `sliders.rs`), nor the
+    // crank disc (its dyad hangs on a pin of the disc; its dead centres by bisection against
+    // their closed form are in `derivatives.rs`).
     let four_bars = all_by_hand().into_iter().filter(|(_, hand)| {
-        hand.mech.points.iter().all(|p| {
-            !matches!(
-                p.kind,
-                PointKind::Linear { .. } | PointKind::Slider { .. } | PointKind::Slot { .. }
-            )
-        })
+        let points = &hand.mech.points;
+        let first_dyad = points.iter().find_map(|p| match p.kind {
+            PointKind::Dyad { a, .. } => Some(a),
+            _ => None,
+        });
+        first_dyad.is_some_and(|a| matches!(points[a].kind, PointKind::Crank { .. }))
     });
     for (model, hand) in four_bars {
         let name = hand.mech.name;
@@ -1497,9 +1686,18 @@ fn dead_centres_are_the_law_of_cosines() {
                     );
                 }
             }
-            // The drag link's crank and coupler are never collinear: |O0O4| = 100 mm is less
-            // than both | (L1 + L2) - L4 | = 230 mm and | (L2 - L1) - L4 | = 270 mm.
-            (None, None, Err(_)) => assert_eq!(name, "DragLink"),
+            // A drag link's crank and coupler are never collinear: the DragLink's |O0O4| =
+            // 100 mm is less than both | (L1 + L2) - L4 | = 230 mm and | (L2 - L1) - L4 | =
+            // 270 mm; the first four-bar of WattSixBarParametric's 50 mm less than 160 and
+            // 140 mm. Both are Grashof double cranks: the ground is their shortest link.
+            (None, None, Err(_)) => {
+                let (o0, o4, l1, l2, l4, _) = four_bar_of(&hand);
+                let d = dist(o4, o0);
+                assert!(
+                    d < l1.min(l2).min(l4),
+                    "{name}: no dead centres, but the ground ({d} m) is not the shortest link ({l1}, {l2}, {l4} m)"
+                );
+            }
             (e, f, got) => panic!("{name}: by hand {e:?} {f:?}, runtime {got:?}"),
         }
     }

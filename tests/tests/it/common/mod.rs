@@ -14,6 +14,7 @@ use linkage_sim::{CrankRange, FourBar, Input, Model};
 use models::{GaitTrainerParametric, GaitTrainerParametricParams};
 use proptest::prelude::*;
 use std::f64::consts::PI;
+use std::sync::Mutex;
 
 /// Where a model's input closes the loop.
 #[derive(Clone, Copy, Debug)]
@@ -123,6 +124,18 @@ impl Domain {
             ),
         }
     }
+}
+
+/// The domain of a model of the file (by name: not for random geometries), found once.
+pub fn domain_of(m: &dyn Model) -> &'static Domain {
+    static CACHE: Mutex<Vec<(&str, &Domain)>> = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap();
+    if let Some(&(_, d)) = cache.iter().find(|(name, _)| *name == m.name()) {
+        return d;
+    }
+    let d: &'static Domain = Box::leak(Box::new(Domain::of(m).unwrap()));
+    cache.push((m.name(), d));
+    d
 }
 
 /// The dead centres of a crank model, by bisection on its pose down to adjacent floats: the
