@@ -126,7 +126,10 @@ fn the_study_runs_on_the_users_model() {
     let report = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(out.contains("files written"), "{out}");
-    assert!(report.starts_with("# Study of HoekensLinkage\n"), "{report}");
+    assert!(
+        report.starts_with("# Study of HoekensLinkage\n"),
+        "{report}"
+    );
     // Every experiment ran (the model has a wrist and a four-bar view) and every number of the
     // summary is finite: no closed-loop run diverged.
     for e in ["e1_", "e2_", "e3_", "e4_", "e5_", "e6_", "e7_", "e8_"] {
