@@ -6,7 +6,11 @@
 //! [`StudyConfig::validate`] checks every value before anything is computed or written and
 //! names the offending field and its value as written in the file ([`crate::written`]; a
 //! check over several fields shows each of them). Units: SI (N, m, s, rad/s, N m/rad), angles
-//! in degrees where the field name ends in `_deg`.
+//! in degrees where the field name ends in `_deg`; values are plain numbers (`fy = -300 N` is
+//! refused saying so). The controllers' gains (`[e4]`, `e6.impedance_k`, `e6.impedance_b`) are
+//! optional in a stronger sense: one left out is derived from the model's inertia
+//! ([`crate::gains`]), one set is used as written. [`StudyConfig::to_toml`] prints every key
+//! with its unit and meaning.
 //!
 //! ```toml
 //! [load]            # the patient's footplate force, N (E3, E4, E5, E7)
@@ -32,8 +36,8 @@
 //! stop_short_deg = 0.0  # end this many degrees of crank angle before the dead centre (0: at
 //!                       # it; else at least 0.001)
 //!
-//! [e4]
-//! kp_low = 100.0
+//! [e4]             # PD gains; each one left out is derived from the model (crate::gains):
+//! kp_low = 100.0    # the GaitTrainer's (SPEC) x d11_min / d11_min of the GaitTrainer
 //! kd_low = 2.0
 //! kp_high = 10000.0
 //! kd_high = 200.0
@@ -44,9 +48,14 @@
 //! mismatch_foot_mass_kg = 1.5  # the extra CTC run with a foot unknown to it (0: no such run)
 //! ```
 
+use crate::gains::{
+    Gains, GAIT_TRAINER_D11_MIN, GAIT_TRAINER_FOOTPLATE_MASS_MIN, SPEC_IMPEDANCE, SPEC_PD,
+};
+use crate::report::format_sig;
 use crate::written::{shown, TomlSource};
 use linkage_sim::trajectory::{ArcProfile, Direction, DEFAULT_CYCLE_TIME};
-use serde::{Deserialize, Serialize};
+use linkage_sim::{Input, Model};
+use serde::Deserialize;
 use std::borrow::Cow;
 use std::fmt::Debug;
 use std::path::{Path, PathBuf};
@@ -76,7 +85,7 @@ pub enum ConfigError {
 }
 
 /// The footplate load (the patient's force), N, world frame (y up).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LoadConfig {
     /// Horizontal component, N (+x to the right).
@@ -105,7 +114,7 @@ impl LoadConfig {
 /// The simulated plant of every closed-loop run (E4 to E7), where it differs from the model the
 /// controllers use. The controllers always use the unmodified model: they do not know about
 /// these changes.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantConfig {
     /// A point mass at the footplate (the patient's foot), kg, finite and non-negative; 0 (the
@@ -117,7 +126,7 @@ pub struct PlantConfig {
 pub const MIN_ENCODER_COUNTS: u32 = 16;
 
 /// Forward-simulation settings shared by E4 to E7.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimSettings {
     /// Controller rate, Hz (the logs are written at this rate).
@@ -145,7 +154,7 @@ impl Default for SimSettings {
 }
 
 /// E1: kinematics over a crank turn.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E1Config {
     /// Crank-angle step of the kinematics table, degrees.
@@ -167,7 +176,7 @@ impl Default for E1Config {
 }
 
 /// The time profile of the E2 wrist x coordinate (TOML: `"cubic"` or `"quintic"`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum WristProfile {
     /// Rest-to-rest cubic: zero wrist velocity at both ends ([`ArcProfile::Cubic`]).
@@ -192,7 +201,7 @@ impl From<WristProfile> for ArcProfile {
 pub const MIN_STOP_SHORT_DEG: f64 = 1e-3;
 
 /// E2 (and E3): the planned wrist motion to the folded dead centre.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E2Config {
     /// Start crank angle, degrees.
@@ -229,33 +238,24 @@ impl E2Config {
     }
 }
 
-/// E4: independent-joint PD gains.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// E4: independent-joint PD gains; each one left out is derived from the model
+/// ([`crate::gains`]: the SPEC's GaitTrainer gains 100, 2, 10000, 200 scaled by the model's
+/// smallest `d11` over the turn to the GaitTrainer's).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E4Config {
     /// Low proportional gain, N m/rad.
-    pub kp_low: f64,
+    pub kp_low: Option<f64>,
     /// Low derivative gain, N m s/rad.
-    pub kd_low: f64,
+    pub kd_low: Option<f64>,
     /// High proportional gain, N m/rad.
-    pub kp_high: f64,
+    pub kp_high: Option<f64>,
     /// High derivative gain, N m s/rad.
-    pub kd_high: f64,
-}
-
-impl Default for E4Config {
-    fn default() -> Self {
-        Self {
-            kp_low: 100.0,
-            kd_low: 2.0,
-            kp_high: 10_000.0,
-            kd_high: 200.0,
-        }
-    }
+    pub kd_high: Option<f64>,
 }
 
 /// E5: computed-torque gains.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E5Config {
     /// Position gain, 1/s^2.
@@ -279,7 +279,7 @@ impl Default for E5Config {
 }
 
 /// E6: stiffness of the held footplate under a steady push.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E6Config {
     /// The crank angle the controllers hold, degrees.
@@ -292,10 +292,13 @@ pub struct E6Config {
     pub direction_deg: f64,
     /// Simulated time per run (long enough to settle), s.
     pub duration: f64,
-    /// Impedance controller's footplate stiffness, N/m.
-    pub impedance_k: f64,
-    /// Impedance controller's footplate damping, N s/m.
-    pub impedance_b: f64,
+    /// Impedance controller's footplate stiffness, N/m; left out, derived from the model
+    /// ([`crate::gains`]: 2000 N/m scaled by the footplate's smallest apparent mass to the
+    /// GaitTrainer's).
+    pub impedance_k: Option<f64>,
+    /// Impedance controller's footplate damping, N s/m; left out, derived as `impedance_k`
+    /// (from 150 N s/m).
+    pub impedance_b: Option<f64>,
 }
 
 impl Default for E6Config {
@@ -306,8 +309,8 @@ impl Default for E6Config {
             sweep_n: vec![0.0, 25.0, 50.0, 200.0],
             direction_deg: -90.0,
             duration: 4.0,
-            impedance_k: 2000.0,
-            impedance_b: 150.0,
+            impedance_k: None,
+            impedance_b: None,
         }
     }
 }
@@ -332,7 +335,7 @@ impl E6Config {
 }
 
 /// Sense of the crank rotation in E7 (TOML: `"ccw"` or `"cw"`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rotation {
     /// Counter-clockwise (increasing q).
@@ -351,7 +354,7 @@ impl From<Rotation> for Direction {
 }
 
 /// E7: continuous rotation at gait speed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E7Config {
     /// One gait cycle (one crank revolution), s.
@@ -383,7 +386,7 @@ impl Default for E7Config {
 }
 
 /// E8: the force-to-torque map.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct E8Config {
     /// Crank-angle step, degrees.
@@ -396,8 +399,9 @@ impl Default for E8Config {
     }
 }
 
-/// Every setting of the study. `StudyConfig::default()` is SPEC section 4.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// Every setting of the study. `StudyConfig::default()` is SPEC section 4, its gains derived
+/// from the model ([`crate::gains`]; the SPEC's own on the GaitTrainer).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StudyConfig {
     pub load: LoadConfig,
@@ -569,7 +573,14 @@ impl StudyConfig {
             path: PathBuf::from("<text>"),
             message: message.trim_end().to_string(),
         };
-        let config: Self = toml::from_str(text).map_err(|e| parse(e.to_string()))?;
+        let config: Self = toml::from_str(text).map_err(|e| {
+            parse(
+                match e.span().and_then(|span| with_unit(text, span.start)) {
+                    Some(hint) => hint,
+                    None => e.to_string(),
+                },
+            )
+        })?;
         let source = TomlSource::parse(text).map_err(|e| parse(e.to_string()))?;
         config.check(&Check {
             source: Some(&source),
@@ -577,9 +588,167 @@ impl StudyConfig {
         Ok(config)
     }
 
-    /// The configuration as TOML (every field, with its current value).
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("the configuration is plain data")
+    /// The configuration as a TOML file with the unit and meaning of every key, for
+    /// `--print-config`; [`StudyConfig::from_toml`] reads it back to the same configuration.
+    ///
+    /// A gain the configuration leaves out is printed commented out: with `model` (a crank
+    /// model) as derived from it ([`crate::gains`]), with the measurement and the ratios it
+    /// comes from in a comment above `[e4]`; without, as derived from the model.
+    pub fn to_toml(&self, model: Option<&dyn Model>) -> String {
+        let model = model.filter(|m| m.input() == Input::Revolute);
+        let gains = model.map(|m| (m.name(), Gains::resolve(self, m)));
+        let num = |v: f64| format!("{v:?}");
+        let (e4, e6) = (&self.e4, &self.e6);
+        // A gain: its value when set, else commented out with the derived value.
+        let gain = |set: Option<f64>, derived: Option<f64>, spec: f64, scale: &str| match set {
+            Some(v) => (num(v), String::new()),
+            None => match derived {
+                Some(d) => (num(d), format!("; derived: {} x {scale}", num(spec))),
+                None => (
+                    "<derived>".to_string(),
+                    format!("; derived from the model: {} x {scale}", num(spec)),
+                ),
+            },
+        };
+        let resolved = gains.as_ref().and_then(|(_, g)| g.as_ref().ok());
+        let derived = |f: fn(&Gains) -> f64| resolved.map(f);
+        let pd = [
+            gain(e4.kp_low, derived(|g| g.pd_low.kp), SPEC_PD[0], "r"),
+            gain(e4.kd_low, derived(|g| g.pd_low.kd), SPEC_PD[1], "r"),
+            gain(e4.kp_high, derived(|g| g.pd_high.kp), SPEC_PD[2], "r"),
+            gain(e4.kd_high, derived(|g| g.pd_high.kd), SPEC_PD[3], "r"),
+        ];
+        let imp = [
+            gain(
+                e6.impedance_k,
+                derived(|g| g.impedance_k),
+                SPEC_IMPEDANCE[0],
+                "s",
+            ),
+            gain(
+                e6.impedance_b,
+                derived(|g| g.impedance_b),
+                SPEC_IMPEDANCE[1],
+                "s",
+            ),
+        ];
+        let set = [
+            e4.kp_low.is_some(),
+            e4.kd_low.is_some(),
+            e4.kp_high.is_some(),
+            e4.kd_high.is_some(),
+            e6.impedance_k.is_some(),
+            e6.impedance_b.is_some(),
+        ];
+        let g = |k: usize| if k < 4 { &pd[k] } else { &imp[k - 4] };
+        let line = |k: usize, key: &'static str, unit: &str| Line {
+            key,
+            value: g(k).0.clone(),
+            comment: format!("{unit}{}", g(k).1),
+            commented: !set[k],
+        };
+        let l = |key: &'static str, value: String, comment: &str| Line {
+            key,
+            value,
+            comment: comment.to_string(),
+            commented: false,
+        };
+        let q = |s: &str| format!("\"{s}\"");
+        let list = |v: &[f64]| {
+            let items: Vec<String> = v.iter().map(|&x| num(x)).collect();
+            format!("[{}]", items.join(", "))
+        };
+        let (load, plant, sim) = (&self.load, &self.plant, &self.sim);
+        let (e1, e2, e5, e7) = (&self.e1, &self.e2, &self.e5, &self.e7);
+        let profile = match e2.profile {
+            WristProfile::Cubic => "cubic",
+            WristProfile::Quintic => "quintic",
+        };
+        let direction = match e7.direction {
+            Rotation::Ccw => "ccw",
+            Rotation::Cw => "cw",
+        };
+        let sections = [
+            ("load", "the patient's footplate force, world frame, y up (E3, E4, E5, E7)", vec![
+                l("fx", num(load.fx), "horizontal, N (+x to the right)"),
+                l("fy", num(load.fy), "vertical, N (+y up; 300 N down is a partial body-weight load)"),
+            ]),
+            ("plant", "the simulated plant, where it differs from the controllers' model (E4-E7)", vec![
+                l("foot_mass_kg", num(plant.foot_mass_kg), "point mass at the footplate, kg, unknown to the controllers (0: none)"),
+            ]),
+            ("sim", "forward simulation (E4-E7)", vec![
+                l("rate_hz", num(sim.rate_hz), "controller rate, Hz (the logs are written at this rate)"),
+                l("substeps", sim.substeps.to_string(), "RK4 steps per control period"),
+                l("joint_damping", num(sim.joint_damping), "viscous damping in the crank bearing, N m s/rad"),
+                l("encoder_counts_per_rev", sim.encoder_counts_per_rev.to_string(), "0: exact q, qd fed back; else (>= 16) the angle in counts and a backward-difference rate"),
+            ]),
+            ("e1", "kinematics over a crank turn", vec![
+                l("step_deg", num(e1.step_deg), "crank-angle step of the table, deg"),
+                l("ik_q_deg", num(e1.ik_q_deg), "the inverse-kinematics example takes the wrist point of this crank angle, deg"),
+                l("animation_frames", e1.animation_frames.to_string(), "frames of the animation over one cycle (e7.cycle_time)"),
+            ]),
+            ("e2", "the planned wrist motion to the folded dead centre (E2, and E3-E5 along it)", vec![
+                l("q0_deg", num(e2.q0_deg), "start crank angle, deg"),
+                l("duration", num(e2.duration), "duration of the motion, s"),
+                l("sample_rate_hz", num(e2.sample_rate_hz), "sample rate of the E2 and E3 tables, Hz"),
+                l("profile", q(profile), "wrist x in time: \"cubic\" (zero wrist velocity at both ends) or \"quintic\" (and zero acceleration; needs stop_short_deg > 0)"),
+                l("stop_short_deg", num(e2.stop_short_deg), "end this many degrees of crank angle before the dead centre (0: at it; else at least 0.001)"),
+            ]),
+            ("e4", "independent-joint PD, tau = Kp e + Kd edot (E4; the high gains in E5, E6, E7 too)", vec![
+                line(0, "kp_low", "N m/rad"),
+                line(1, "kd_low", "N m s/rad"),
+                line(2, "kp_high", "N m/rad"),
+                line(3, "kd_high", "N m s/rad"),
+            ]),
+            ("e5", "computed torque, tau = d11 (qdd_ref + Kv edot + Kp e) + c11 qd + g", vec![
+                l("kp", num(e5.kp), "1/s^2 (acceleration units: the same loop on every model)"),
+                l("kv", num(e5.kv), "1/s"),
+                l("mismatch_foot_mass_kg", num(e5.mismatch_foot_mass_kg), "the extra CTC run with a foot unknown to it, kg (0: no such run)"),
+            ]),
+            ("e6", "stiffness of the held footplate under a steady push", vec![
+                l("q_deg", num(e6.q_deg), "the crank angle the controllers hold, deg"),
+                l("force_n", num(e6.force_n), "the force of the summary rows, N (magnitude)"),
+                l("sweep_n", list(&e6.sweep_n), "further force magnitudes of the sweep, N"),
+                l("direction_deg", num(e6.direction_deg), "direction of the force, deg from +x (-90: straight down)"),
+                l("duration", num(e6.duration), "simulated time per run (long enough to settle), s"),
+                line(4, "impedance_k", "footplate stiffness of the impedance controller, N/m"),
+                line(5, "impedance_b", "its footplate damping, N s/m"),
+            ]),
+            ("e7", "continuous rotation at gait speed", vec![
+                l("cycle_time", num(e7.cycle_time), "one gait cycle (one crank revolution), s"),
+                l("q0_deg", num(e7.q0_deg), "crank angle at the start of the cycle, deg"),
+                l("direction", q(direction), "\"ccw\" or \"cw\""),
+                l("sample_rate_hz", num(e7.sample_rate_hz), "sample rate of the cycle table, Hz"),
+                l("revolutions", num(e7.revolutions), "revolutions of the closed-loop run (high-gain PD with the load)"),
+                l("ramp_time", num(e7.ramp_time), "ramp time of its start and stop, s"),
+            ]),
+            ("e8", "the force-to-torque map", vec![
+                l("step_deg", num(self.e8.step_deg), "crank-angle step, deg"),
+            ]),
+        ];
+        let mut out = String::from(
+            "# linkage study: settings (every key optional; values are plain numbers in SI units:\n\
+             # N, m, s, kg, rad/s, N m/rad; angles in degrees where the key ends in _deg)\n",
+        );
+        out.push_str(&derivation(gains.as_ref().map(|(n, g)| (*n, g)), self));
+        for (name, comment, lines) in sections {
+            out.push_str(&format!("\n[{name}]  # {comment}\n"));
+            let width = lines
+                .iter()
+                .map(|l| l.key.len() + l.value.len() + 3 + if l.commented { 2 } else { 0 })
+                .max()
+                .unwrap_or(0);
+            for l in lines {
+                let assignment = format!(
+                    "{}{} = {}",
+                    if l.commented { "# " } else { "" },
+                    l.key,
+                    l.value
+                );
+                out.push_str(&format!("{assignment:width$}  # {}\n", l.comment));
+            }
+        }
+        out
     }
 
     /// Checks every value; the error names the first offending field and its value (as set:
@@ -658,10 +827,14 @@ impl StudyConfig {
         )?;
 
         let g = &self.e4;
-        c.non_negative("e4.kp_low", g.kp_low)?;
-        c.non_negative("e4.kd_low", g.kd_low)?;
-        c.non_negative("e4.kp_high", g.kp_high)?;
-        c.non_negative("e4.kd_high", g.kd_high)?;
+        for (field, v) in [
+            ("e4.kp_low", g.kp_low),
+            ("e4.kd_low", g.kd_low),
+            ("e4.kp_high", g.kp_high),
+            ("e4.kd_high", g.kd_high),
+        ] {
+            v.map_or(Ok(()), |v| c.non_negative(field, v))?;
+        }
         c.non_negative("e5.kp", self.e5.kp)?;
         c.non_negative("e5.kv", self.e5.kv)?;
         c.non_negative("e5.mismatch_foot_mass_kg", self.e5.mismatch_foot_mass_kg)?;
@@ -702,8 +875,10 @@ impl StudyConfig {
             "e6.duration",
             &[("e6.duration", &e6.duration)],
         )?;
-        c.positive("e6.impedance_k", e6.impedance_k)?;
-        c.non_negative("e6.impedance_b", e6.impedance_b)?;
+        e6.impedance_k
+            .map_or(Ok(()), |v| c.positive("e6.impedance_k", v))?;
+        e6.impedance_b
+            .map_or(Ok(()), |v| c.non_negative("e6.impedance_b", v))?;
 
         let e7 = &self.e7;
         c.positive("e7.cycle_time", e7.cycle_time)?;
@@ -744,6 +919,80 @@ impl StudyConfig {
     }
 }
 
+/// The message for a number written with a unit (`fy = -300 N`), which TOML reads as an
+/// unquoted string: the field and its value as written, and that values are plain numbers in
+/// SI units. `None` when the line at byte `at` of `text` is not such a number.
+fn with_unit(text: &str, at: usize) -> Option<String> {
+    let start = text[..at.min(text.len())].rfind('\n').map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?;
+    let (key, value) = line.split_once('=')?;
+    let value = value.split('#').next()?.trim();
+    let (number, _unit) = value.split_once(char::is_whitespace)?;
+    number.replace('_', "").parse::<f64>().ok()?;
+    let section = text[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && !l.starts_with("[["))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim());
+    let key = key.trim();
+    let field = match section {
+        Some(s) => format!("{s}.{key}"),
+        None => key.to_string(),
+    };
+    let line_no = text[..start].lines().count() + 1;
+    Some(format!(
+        "{field} = {value} (line {line_no}): values are plain numbers in SI units (N, m, s, kg, rad/s, N m/rad; degrees where the key ends in _deg), without a unit: write {key} = {number} in the unit of the key"
+    ))
+}
+
+/// One key of [`StudyConfig::to_toml`].
+struct Line {
+    key: &'static str,
+    value: String,
+    comment: String,
+    /// Printed as a comment: a gain derived from the model.
+    commented: bool,
+}
+
+/// The comment of [`StudyConfig::to_toml`] that says how the gains it leaves out are derived,
+/// and for a model what from.
+fn derivation(gains: Option<(&str, &Result<Gains, String>)>, config: &StudyConfig) -> String {
+    let f = |v: f64| format_sig(v, 4);
+    let mut out = format!(
+        "#\n# Gains left out (commented out below) are derived from the model (linkage_study::gains):\n\
+         # the SPEC's GaitTrainer gains x r for the PD, r = d11_min / {} kg m^2 (the smallest d11 over\n\
+         # the turn to the GaitTrainer's), and x s for the impedance, s = m_min / {} kg (the smallest\n\
+         # footplate apparent mass d11 / |J|^2 to the GaitTrainer's), to 3 significant digits.\n",
+        f(GAIT_TRAINER_D11_MIN),
+        f(GAIT_TRAINER_FOOTPLATE_MASS_MIN)
+    );
+    match gains {
+        None => {}
+        Some((name, Err(e))) => out.push_str(&format!("# {name}: not derived: {e}\n")),
+        Some((name, Ok(g))) => {
+            let i = &g.inertia;
+            let dt = 1.0 / config.sim.rate_hz;
+            out.push_str(&format!(
+                "# {name} over the turn: d11 {} to {} kg m^2 (mean {}), m_min {} kg, |g| up to {} N m:\n\
+                 # r = {}, s = {}. At sim.rate_hz the high-gain PD has Kd dt / d11_min = {} (the sampled\n\
+                 # loop is stable below 2); static gravity error |g|max / Kp: {} rad high, {} rad low.\n",
+                f(i.d11_min),
+                f(i.d11_max),
+                f(i.d11_mean),
+                f(i.footplate_mass_min),
+                f(i.g_max),
+                f(i.inertia_ratio()),
+                f(i.footplate_mass_ratio()),
+                f(g.pd_high.kd * dt / i.d11_min),
+                f(i.g_max / g.pd_high.kp),
+                f(i.g_max / g.pd_low.kp),
+            ));
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -753,8 +1002,9 @@ mod tests {
         let c = StudyConfig::default();
         c.validate().unwrap();
         assert_eq!(c.load.force(), [0.0, -300.0]);
-        assert_eq!((c.e4.kp_low, c.e4.kd_low), (100.0, 2.0));
-        assert_eq!((c.e4.kp_high, c.e4.kd_high), (10_000.0, 200.0));
+        // The gains are derived from the model unless set ([`crate::gains`]).
+        assert_eq!(c.e4, E4Config::default());
+        assert_eq!((c.e4.kp_high, c.e6.impedance_k), (None, None));
         assert_eq!((c.e5.kp, c.e5.kv), (150.0, 70.0));
         assert_eq!(c.e5.mismatch_foot_mass_kg, 1.5);
         assert_eq!(c.plant.foot_mass_kg, 0.0);
@@ -766,14 +1016,14 @@ mod tests {
         assert_eq!(c.e2.stop_short_deg, 0.0);
         assert!(c.e2.ends_at_dead_centre());
         // The TOML form reads back to the same configuration.
-        assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
+        assert_eq!(StudyConfig::from_toml(&c.to_toml(None)).unwrap(), c);
     }
 
     #[test]
     fn partial_files_override_only_what_they_name() {
         let c = StudyConfig::from_toml("[e4]\nkp_high = 5000\n[load]\nfy = -100.0\n").unwrap();
-        assert_eq!(c.e4.kp_high, 5000.0);
-        assert_eq!(c.e4.kd_high, 200.0);
+        assert_eq!(c.e4.kp_high, Some(5000.0));
+        assert_eq!(c.e4.kd_high, None);
         assert_eq!(c.load.force(), [0.0, -100.0]);
         assert_eq!(c.e7, E7Config::default());
         let c = StudyConfig::from_toml("[e7]\ndirection = \"cw\"\n").unwrap();
@@ -784,12 +1034,12 @@ mod tests {
         assert_eq!(ArcProfile::from(c.e2.profile), ArcProfile::Quintic);
         assert_eq!((c.e2.stop_short_deg, c.e2.duration), (2.5, 1.0));
         assert!(!c.e2.ends_at_dead_centre());
-        assert_eq!(StudyConfig::from_toml(&c.to_toml()).unwrap(), c);
+        assert_eq!(StudyConfig::from_toml(&c.to_toml(None)).unwrap(), c);
         // The cubic may stop short too; the default profile is written as "cubic".
         let c = StudyConfig::from_toml("[e2]\nstop_short_deg = 1\n").unwrap();
         assert_eq!(c.e2.profile, WristProfile::Cubic);
         assert!(StudyConfig::default()
-            .to_toml()
+            .to_toml(None)
             .contains("profile = \"cubic\""));
     }
 
@@ -931,6 +1181,52 @@ mod tests {
         // An inline table and dotted keys are the same fields.
         inline_table: "sim = { rate_hz = 2e6, substeps = 1 }\n" => ["sim.rate_hz = 2e6: ", "sim.substeps = 1,"];
         dotted_keys: "e4.kp_high = -2E4\n" => ["e4.kp_high = -2E4: "];
+    }
+
+    #[test]
+    fn the_printed_configuration_reads_back_with_its_gains_set_or_derived() {
+        let mut c = StudyConfig::default();
+        c.e4.kd_high = Some(150.0);
+        c.e6.impedance_b = Some(0.0);
+        c.e6.sweep_n = vec![1.0, 2.5e-3];
+        c.e7.direction = Rotation::Cw;
+        let text = c.to_toml(None);
+        assert_eq!(StudyConfig::from_toml(&text).unwrap(), c);
+        // A set gain as a key, a derived one commented out; every key with a comment.
+        assert!(text.contains("\nkd_high = 150.0  "), "{text}");
+        assert!(text.contains("\n# kp_high = <derived>  "), "{text}");
+        for l in text
+            .lines()
+            .filter(|l| l.contains(" = ") && !l.starts_with("# "))
+        {
+            assert!(l.contains("  # "), "no comment: {l}");
+        }
+    }
+
+    #[test]
+    fn a_number_with_a_unit_is_refused_saying_values_are_plain_numbers() {
+        for (text, want) in [
+            (
+                "[load]\nfx = 0.0\nfy = -300 N\n",
+                "load.fy = -300 N (line 3): values are plain numbers in SI units",
+            ),
+            (
+                "[e6]\nforce_n = 1_00 N # push\n",
+                "e6.force_n = 1_00 N (line 2): ",
+            ),
+            (
+                "[e2]\nduration = 2 s\n",
+                "write duration = 2 in the unit of the key",
+            ),
+        ] {
+            let m = StudyConfig::from_toml(text).unwrap_err().to_string();
+            assert!(m.contains(want), "`{want}` not in: {m}");
+        }
+        // Other unquoted strings keep the parser's message.
+        let m = StudyConfig::from_toml("[e7]\ndirection = cw\n")
+            .unwrap_err()
+            .to_string();
+        assert!(!m.contains("plain numbers"), "{m}");
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! The state the experiments of one run share ([`Context`]): the model and the simulated
-//! plant, the settings, the E2 plan and the high-gain PD runs (computed once, on first use);
-//! and closed-loop simulation runs ([`Run`]).
+//! plant, the settings, the controllers' gains, the E2 plan and the high-gain PD runs (computed
+//! once, on first use); and closed-loop simulation runs ([`Run`]).
 
 use super::config::WristProfile;
-use super::{log_series, log_table, max_error, Metric, Stop, StudyConfig};
+use super::{log_series, log_table, max_error, Gains, Metric, Stop, StudyConfig};
 use crate::report::{Plot, Progress, Table};
 use linkage_sim::simulate::{
     simulate_partial, ConstantForce, LogSample, SimConfig, SimulationError, WithFootMass,
@@ -21,6 +21,7 @@ pub struct Context<'a> {
     /// The model with `plant.foot_mass_kg` at the footplate, when that is positive.
     foot: Option<WithFootMass<'a>>,
     show_progress: bool,
+    gains: OnceCell<Result<Gains, String>>,
     plan: OnceCell<Result<WristArcPlan<'a>, Stop>>,
     pd_high: OnceCell<PdHighRuns>,
 }
@@ -43,6 +44,7 @@ impl<'a> Context<'a> {
             config,
             foot: with_foot(model, config.plant.foot_mass_kg),
             show_progress,
+            gains: OnceCell::new(),
             plan: OnceCell::new(),
             pd_high: OnceCell::new(),
         }
@@ -55,6 +57,15 @@ impl<'a> Context<'a> {
         } else {
             Progress::hidden()
         }
+    }
+
+    /// The controllers' gains: the configuration's, and those it leaves out derived from the
+    /// model ([`Gains::resolve`]).
+    pub fn gains(&self) -> Result<&Gains, Stop> {
+        self.gains
+            .get_or_init(|| Gains::resolve(self.config, self.model))
+            .as_ref()
+            .map_err(|e| Stop::Fail(e.clone()))
     }
 
     /// The E2 plan: the wrist along its arc from `e2.q0_deg` to the folded dead centre (or
@@ -235,9 +246,8 @@ impl<'a> Context<'a> {
             return Ok(r);
         }
         let plan = self.plan()?;
-        let g = &self.config.e4;
-        let mut pd =
-            linkage_sim::Pd::new(g.kp_high, g.kd_high).map_err(|e| Stop::Fail(e.to_string()))?;
+        let g = self.gains()?.pd_high;
+        let mut pd = linkage_sim::Pd::new(g.kp, g.kd).map_err(|e| Stop::Fail(e.to_string()))?;
         let free = self.simulate("high-gain PD", &mut pd, plan, [0.0, 0.0], None)?;
         let load = self.simulate(
             "high-gain PD with the load",

@@ -31,14 +31,14 @@ pub fn torque_deviation(ctx: &Context, run: &Run, force: [f64; 2]) -> Result<f64
 /// The low-gain PD run along the E2 plan without load.
 pub fn pd_low(ctx: &Context) -> Result<Run, Stop> {
     let plan = ctx.plan()?;
-    let g = &ctx.config.e4;
-    let mut pd = Pd::new(g.kp_low, g.kd_low).map_err(|e| Stop::Fail(e.to_string()))?;
+    let g = ctx.gains()?.pd_low;
+    let mut pd = Pd::new(g.kp, g.kd).map_err(|e| Stop::Fail(e.to_string()))?;
     ctx.simulate("low-gain PD", &mut pd, plan, [0.0, 0.0], None)
 }
 
 /// Runs E4.
 pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
-    let g = &ctx.config.e4;
+    let g = ctx.gains()?;
     let f = ctx.config.load.force();
     let mut progress = ctx.progress("E4 PD simulations", 3);
     progress.tick(0);
@@ -51,8 +51,9 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     let mut out = ExperimentResult::new(Experiment::E4);
     out.notes
         .extend(divergence_notes([&low, &high.free, &high.load]));
-    let low_label = format!("low gains Kp = {}, Kd = {}", g.kp_low, g.kd_low);
-    let high_label = format!("high gains Kp = {}, Kd = {}", g.kp_high, g.kd_high);
+    let (lo, hi) = (g.pd_low, g.pd_high);
+    let low_label = format!("low gains Kp = {}, Kd = {}", lo.kp, lo.kd);
+    let high_label = format!("high gains Kp = {}, Kd = {}", hi.kp, hi.kd);
     out.metric(
         "e4_low_max_err",
         low.max_error(),

@@ -5,7 +5,7 @@
 //!
 //! Controllers: high-gain PD (E4 gains, no gravity compensation, so its deflection includes the
 //! small gravity sag), computed torque (E5 gains, a perfect model) and task-space impedance
-//! (`e6.impedance_k`, `e6.impedance_b`).
+//! (`e6.impedance_k`, `e6.impedance_b`); the gains are the run's ([`Context::gains`]).
 //!
 //! Linear predictions (small deflection, `J` the footplate Jacobian at the held pose, `F.J` the
 //! generalised force): PD `dq = (F.J - g) / Kp`; CTC `dq = F.J / (d11 Kp)`; impedance
@@ -30,6 +30,15 @@ use linkage_sim::{ComputedTorque, Controller, Impedance, ModelLaw, Pd};
 
 /// The controllers of E6, as written in the `controller` column.
 pub const CONTROLLERS: [&str; 3] = ["pd_high", "ctc", "impedance"];
+
+/// The plots' name of a controller of [`CONTROLLERS`].
+fn label(controller: &str) -> &'static str {
+    match controller {
+        "pd_high" => "high-gain PD",
+        "ctc" => "computed torque",
+        _ => "impedance",
+    }
+}
 
 /// One settled E6 run.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +89,8 @@ fn newton(q0: f64, h: impl Fn(f64) -> Option<f64>) -> Option<f64> {
 pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
     let c = &ctx.config;
     let e6 = &c.e6;
+    let gains = ctx.gains()?;
+    let (pd, imp_k, imp_b) = (gains.pd_high, gains.impedance_k, gains.impedance_b);
     let (model, plant) = (ctx.model, ctx.plant());
     let q_hold = e6.q_deg.to_radians();
     let hold = Constant::new(q_hold, e6.duration).map_err(|e| Stop::Fail(e.to_string()))?;
@@ -105,8 +116,8 @@ pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
             let fail = |e: linkage_sim::ControlError| Stop::Fail(e.to_string());
             let (mut controller, dq_linear): (Box<dyn Controller>, f64) = match name {
                 "pd_high" => (
-                    Box::new(Pd::new(c.e4.kp_high, c.e4.kd_high).map_err(fail)?),
-                    (fj - g_plant) / c.e4.kp_high,
+                    Box::new(Pd::new(pd.kp, pd.kd).map_err(fail)?),
+                    (fj - g_plant) / pd.kp,
                 ),
                 "ctc" => (
                     Box::new(ModelLaw::new(
@@ -118,9 +129,9 @@ pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
                 _ => (
                     Box::new(ModelLaw::new(
                         model,
-                        Impedance::new(e6.impedance_k, e6.impedance_b).map_err(fail)?,
+                        Impedance::new(imp_k, imp_b).map_err(fail)?,
                     )),
-                    (fj - unknown_g) / (e6.impedance_k * jn * jn),
+                    (fj - unknown_g) / (imp_k * jn * jn),
                 ),
             };
             // The static balance of controller and plant at rest (qd = 0, reference at rest):
@@ -131,12 +142,12 @@ pub fn rows(ctx: &Context) -> Result<Vec<StiffnessRow>, Stop> {
                 let gp = plant.terms(q, 0.0).ok()?.g;
                 let jf = m.jacobian[0] * f[0] + m.jacobian[1] * f[1];
                 Some(match name {
-                    "pd_high" => c.e4.kp_high * (q_hold - q) + jf - gp,
+                    "pd_high" => pd.kp * (q_hold - q) + jf - gp,
                     "ctc" => m.d11 * c.e5.kp * (q_hold - q) + jf + (m.g - gp),
                     _ => {
                         let spring = [
-                            e6.impedance_k * (x_ref[0] - m.footplate[0]) + f[0],
-                            e6.impedance_k * (x_ref[1] - m.footplate[1]) + f[1],
+                            imp_k * (x_ref[0] - m.footplate[0]) + f[0],
+                            imp_k * (x_ref[1] - m.footplate[1]) + f[1],
                         ];
                         m.jacobian[0] * spring[0] + m.jacobian[1] * spring[1] + (m.g - gp)
                     }
@@ -257,17 +268,18 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             .expect("force_n is in the sweep")
     };
     let dir = format!("{} N at {} deg", e6.force_n, e6.direction_deg);
-    for (name, metric, what) in [
-        ("pd_high", "e6_pd_deflection", "high-gain PD"),
-        ("ctc", "e6_ctc_deflection", "CTC"),
-        ("impedance", "e6_impedance_deflection", "impedance"),
+    for (name, metric) in [
+        ("pd_high", "e6_pd_deflection"),
+        ("ctc", "e6_ctc_deflection"),
+        ("impedance", "e6_impedance_deflection"),
     ] {
         out.metric(
             metric,
             main(name).deflection_m,
             "m",
             &format!(
-                "footplate deflection under {dir}, {what} holding q = {} deg",
+                "footplate deflection under {dir}, {} holding q = {} deg",
+                label(name),
                 e6.q_deg
             ),
         );
@@ -285,7 +297,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "m",
         &format!(
             "F.t / K with K = {} N/m (small-deflection value; the path curves)",
-            e6.impedance_k
+            ctx.gains()?.impedance_k
         ),
     );
     out.metric(
@@ -305,17 +317,14 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         "m",
         "largest |simulated - static-equilibrium deflection| over the sweep",
     );
-    for (name, metric, what) in [
-        ("pd_high", "e6_pd_stiffness", "high-gain PD"),
-        ("ctc", "e6_ctc_stiffness", "CTC"),
-    ] {
+    for (name, metric) in [("pd_high", "e6_pd_stiffness"), ("ctc", "e6_ctc_stiffness")] {
         let r = main(name);
         if r.deflection_m > 0.0 && r.deflection_m.is_finite() {
             out.metric(
                 metric,
                 r.force_n / r.deflection_m,
                 "N/m",
-                &format!("force / deflection, {what}"),
+                &format!("force / deflection, {}", label(name)),
             );
         }
     }
@@ -348,9 +357,9 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             .iter()
             .any(|r| r.controller == name && r.diverged.is_some());
         let label = if unstable {
-            format!("{name} (unstable at some forces: not drawn there)")
+            format!("{} (unstable at some forces: not drawn there)", label(name))
         } else {
-            name.to_string()
+            label(name).to_string()
         };
         sweep = sweep.series(&label, pts);
         history = history.series(&label, main(name).history.clone());

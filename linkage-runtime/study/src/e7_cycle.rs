@@ -161,7 +161,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     out.csv("e7_cycle.csv", table);
 
     // Closed loop: high-gain PD with the load through several revolutions.
-    let g = &ctx.config.e4;
+    let g = ctx.gains()?.pd_high;
     let mut progress = ctx.progress("E7 closed-loop revolutions", 1);
     progress.tick(0);
     let rev = Revolutions::ramped(
@@ -172,7 +172,7 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
         c.direction.into(),
     )
     .map_err(|e| Stop::Fail(e.to_string()))?;
-    let mut pd = Pd::new(g.kp_high, g.kd_high).map_err(|e| Stop::Fail(e.to_string()))?;
+    let mut pd = Pd::new(g.kp, g.kd).map_err(|e| Stop::Fail(e.to_string()))?;
     let run = ctx.simulate(
         "high-gain PD through full revolutions with the load",
         &mut pd,

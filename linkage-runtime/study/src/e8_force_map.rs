@@ -37,10 +37,11 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
             _ => ne_failed += 1,
         }
     }
+    // The largest magnitude and its angle (the signed values are in the table).
     let peak = |v: &[(f64, f64)]| {
-        v.iter().copied().fold(
+        v.iter().map(|&(q, t)| (q, t.abs())).fold(
             (0.0, 0.0),
-            |best: (f64, f64), p| if p.1.abs() > best.1.abs() { p } else { best },
+            |best: (f64, f64), p| if p.1 > best.1 { p } else { best },
         )
     };
     let (qx, px) = peak(&fx);

@@ -47,6 +47,8 @@
 //! - `helpers`: grids, statistics and log tables shared by the experiments.
 //! - `written`: a value as the user wrote it ([`written::Written`], [`written::TomlSource`]), for
 //!   the errors of the configuration and of the command line.
+//! - `gains`: the controllers' gains of a run, set in the configuration or derived from the
+//!   model's inertia ([`Gains`]).
 //! - `config` and `e1_kinematics` ... `e8_force_map`: the settings and the experiments.
 //!
 //! [`WithFootMass`]: linkage_sim::WithFootMass
@@ -61,6 +63,7 @@ pub mod e5_ctc;
 pub mod e6_stiffness;
 pub mod e7_cycle;
 pub mod e8_force_map;
+pub mod gains;
 pub mod report;
 pub mod written;
 
@@ -75,6 +78,7 @@ mod summary;
 pub use config::{ConfigError, StudyConfig};
 pub use context::{add_run, divergence_notes, with_foot, Context, PdHighRuns, Run};
 pub use experiment::Experiment;
+pub use gains::{Gains, Inertia, PdGains};
 pub use helpers::{
     angle_grid, deg_0_360, log_series, log_table, max_abs, max_error, rms, sample_times, stroke,
 };

@@ -48,7 +48,7 @@ pub fn run(model: &dyn Model, args: &Args, out: &mut dyn Write) -> Result<(), Cl
         None => StudyConfig::default(),
     };
     if args.job.print_config {
-        out.write_all(config.to_toml().as_bytes())?;
+        out.write_all(config.to_toml(Some(model)).as_bytes())?;
         return Ok(());
     }
     study::run(

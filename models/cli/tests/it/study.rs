@@ -454,8 +454,8 @@ fn impedance_footplate_yields_by_f_over_k_along_its_path() {
     cfg.e6.force_n = 10.0;
     cfg.e6.sweep_n = vec![];
     cfg.e6.direction_deg = j[1].atan2(j[0]).to_degrees();
-    cfg.e6.impedance_k = 20_000.0;
-    cfg.e6.impedance_b = 600.0;
+    cfg.e6.impedance_k = Some(20_000.0);
+    cfg.e6.impedance_b = Some(600.0);
     let c = study(&[Experiment::E6], &cfg);
     let want = 10.0 / 20_000.0;
     let got = c.metric("e6_impedance_deflection").unwrap();
@@ -672,12 +672,14 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
         let jy = GaitTrainer.terms(q[k], 0.0).unwrap().jacobian[1];
         assert!((load[k] - free[k] - 500.0 * jy).abs() < 1e-9);
     }
-    // --print-config shows the effective settings.
+    // --print-config shows the effective settings, the gains derived from the model (the
+    // SPEC's on the GaitTrainer) commented out, and what they were derived from.
     let text = stdout(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
     assert!(
         text.contains("cycle_time = 1.2")
-            && text.contains("kp_high = 10000")
-            && text.contains("[plant]\nfoot_mass_kg = 0.0")
+            && text.contains("\n# kp_high = 10000.0  ")
+            && text.contains("# GaitTrainer over the turn: d11 0.1523 to 0.2701 kg m^2")
+            && text.contains("\nfoot_mass_kg = 0.0  # ")
             && text.contains("encoder_counts_per_rev = 0")
             && text.contains("mismatch_foot_mass_kg = 1.5"),
         "{text}"
