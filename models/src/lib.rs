@@ -93,8 +93,8 @@ linkage! {
     /// 40 deg ahead of the crank's reference mark (the crank tip `O1`): the dyad hangs on a
     /// rigid point of the crank, not on its tip, so the model has no wrist inverse kinematics
     /// (and no four-bar view); the experiments that need them are skipped. Ground 400, pin
-    /// radius 120, coupler 350, rocker 300 mm: a Grashof crank-rocker. The disc is a flywheel
-    /// (0.15 kg m^2) so that the study's default PD gains are stable at 1 kHz.
+    /// radius 120, coupler 350, rocker 300 mm: a Grashof crank-rocker. The disc: 2 kg, 140 mm
+    /// radius (m r^2 / 2 = 0.0196 kg m^2).
     pub CrankDisc {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O0 = (0, 0);
@@ -104,7 +104,7 @@ linkage! {
         dyad C = circle(P, 350) & circle(D, 300), left of P -> D;
         rigid F = from P, 200 at 20 from P -> C;
         footplate F;
-        body disc on O0-O1: mass 6.0, com at O0, inertia 0.15;
+        body disc on O0-O1: mass 2.0, com at O0, inertia 0.0196;
         body coupler on P-C: mass 1.5, com at mid, inertia 0.015;
         body rocker on D-C: mass 1.2, com at mid, inertia 0.009;
     }
@@ -115,8 +115,8 @@ linkage! {
     /// offset slider-crank): `x_C = r cos q + sqrt(l^2 - (r sin q - e)^2)`. The crank is a
     /// balanced disc (centre of mass on its axis), the rod a bar with its centre of mass nearer
     /// the crank pin, the piston a block that translates on the rail. The crank carries a
-    /// flywheel (0.15 kg m^2, as `CrankDisc`) so that the study's default PD gains are stable
-    /// at 1 kHz.
+    /// flywheel (0.15 kg m^2), as a single-cylinder engine's does to carry it through the
+    /// strokes.
     pub OffsetSliderCrank {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O = (0, 0);
@@ -133,8 +133,8 @@ linkage! {
     /// (crank 100 mm about `O`) slides in the slot of a rocker pivoted 250 mm below `O`; the
     /// rocker's tip `E`, 500 mm from its pivot, is the footplate. The forward stroke takes
     /// `360 - 2 acos(100/250) = 227.2 deg` of crank turn and the return 132.8 deg (a time ratio
-    /// of 1.71). The block on the pin translates and turns with the rocker. The crank carries a
-    /// flywheel (0.15 kg m^2) so that the study's default PD gains are stable at 1 kHz.
+    /// of 1.71). The block on the pin translates and turns with the rocker. The crank is
+    /// balanced (centre of mass on its axis; 1.5 kg, 0.005 kg m^2).
     pub QuickReturn {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O = (0, 0);
@@ -142,7 +142,7 @@ linkage! {
         crank B = about O, length 100;
         slot E = from D, 500 through B;
         footplate E;
-        body crank on O-B: mass 1.5, com at O, inertia 0.15;
+        body crank on O-B: mass 1.5, com at O, inertia 0.005;
         body rocker on D-E: mass 2.0, com at mid, inertia 0.045;
         body block on B: mass 0.3, com at B, inertia 0.0002;
     }
@@ -185,11 +185,8 @@ linkage! {
     ///
     /// Mass model: every bar a slender rod of 1 kg/m (an aluminium tube) and its length, centre
     /// of mass at its middle, inertia m L^2 / 12 about it (7 significant digits); each
-    /// triangle one body of its three rods; the bars weigh 4.944 kg. The crank also carries a
-    /// flywheel on the axle, 3 kg and 0.15 kg m^2 (a 316 mm disc: m r^2 / 2), as a crankshaft
-    /// driving several legs would: without it the leg's d11 (0.06 to 0.57 kg m^2 over the
-    /// turn) is too small for the study's high-gain PD (Kd = 200 N m s) at 1 kHz, which then
-    /// diverges; with it d11 is 0.21 to 0.72 kg m^2.
+    /// triangle one body of its three rods; the bars weigh 4.944 kg. The leg's d11 is
+    /// 0.063 to 0.57 kg m^2 over the turn (the study derives its gains from it).
     pub JansenLeg {
         units(length cm, angle deg, mass kg, inertia kgm2);
         ground O = (0, 0);
@@ -202,7 +199,6 @@ linkage! {
         rigid F = from L, 49 at 99.096268 from L -> K;
         footplate F;
         body crank on O-M: mass 0.15, com at mid, inertia 0.00028125;
-        body crank on O-M: mass 3.0, com at O, inertia 0.15;
         body j on M-U: mass 0.5, com at mid, inertia 0.01041667;
         body upper on P-U: mass 0.415, com at mid, inertia 0.005956115;
         body upper on P-V: mass 0.401, com at mid, inertia 0.005373433;
@@ -223,8 +219,7 @@ linkage! {
     /// is a point of the second coupler, 150 mm from `O5` at 30 deg from `O5` -> `O6`. Numbers
     /// our own; closest approach to a toggle over the turn: 54.3 deg at `O2`, 72.1 deg at `O6`.
     /// Masses: bars with their centres of mass at mid-length (the second coupler's off the
-    /// line), inertias of the order of m L^2 / 12; the crank carries a flywheel (3 kg,
-    /// 0.15 kg m^2, as `CrankDisc`'s) so that the study's high-gain PD is stable at 1 kHz.
+    /// line), inertias of the order of m L^2 / 12.
     pub WattSixBar {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O0 = (0, 0);
@@ -237,7 +232,6 @@ linkage! {
         rigid F = from O5, 150 at 30 from O5 -> O6;
         footplate F;
         body crank on O0-O1: mass 1.0, com at mid, inertia 0.002;
-        body crank on O0-O1: mass 3.0, com at O0, inertia 0.15;
         body coupler on O1-O2: mass 1.4, com at mid, inertia 0.015;
         body bellcrank on O4-O2: mass 1.2, com at mid, inertia 0.009;
         body bellcrank on O4-O5: mass 1.0, com at mid, inertia 0.0052;
@@ -253,8 +247,7 @@ linkage! {
     /// other: Stephenson's chain grounded on a ternary, the inversion that is a four-bar plus
     /// a dyad. Numbers our own; closest approach to a toggle over the turn: 51.7 deg at `O2`,
     /// 55.9 deg at `O6`. Masses: bars with their centres of mass at mid-length (the last
-    /// link's off it), inertias of the order of m L^2 / 12; the crank carries a flywheel
-    /// (3 kg, 0.15 kg m^2) so that the study's high-gain PD is stable at 1 kHz.
+    /// link's off it), inertias of the order of m L^2 / 12.
     pub StephensonSixBar {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O0 = (0, 0);
@@ -266,7 +259,6 @@ linkage! {
         dyad O6 = circle(P, 300) & circle(O5, 300), left of P -> O5;
         footplate O6;
         body crank on O0-O1: mass 1.0, com at mid, inertia 0.0015;
-        body crank on O0-O1: mass 3.0, com at O0, inertia 0.15;
         body coupler on O1-O2: mass 1.6, com at mid, inertia 0.022;
         body coupler on O1-P: mass 0.6, com at mid, inertia 0.002;
         body rocker on O4-O2: mass 1.4, com at mid, inertia 0.015;

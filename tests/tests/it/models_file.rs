@@ -401,12 +401,12 @@ fn jansen_leg_by_hand() -> Hand {
                 rigid("F", 6, 5, 0.49, deg(99.096268), (5, 6)),
             ],
             links: vec![
-                // The crank bar (15 cm, 0.15 kg, com at mid) and the flywheel at O.
+                // The crank bar (15 cm, 0.15 kg, com at mid).
                 link(
                     "crank",
                     &[0, 2],
                     &[[0.0, 0.0], [0.15, 0.0]],
-                    &[(0.15, [0.075, 0.0], 0.000_281_25), (3.0, [0.0, 0.0], 0.15)],
+                    &[(0.15, [0.075, 0.0], 0.000_281_25)],
                     true,
                 ),
                 link(
@@ -467,7 +467,6 @@ fn jansen_leg_by_hand() -> Hand {
         },
         coms: vec![
             ComText::Mid("O", "M"),
-            ComText::At("O"),
             ComText::Mid("M", "U"),
             ComText::Mid("P", "U"),
             ComText::Mid("P", "V"),
@@ -504,12 +503,12 @@ fn watt_six_bar_by_hand() -> Hand {
                 rigid("F", 3, 5, 0.15, deg(30.0), (5, 6)),
             ],
             links: vec![
-                // The crank bar (com at mid = 50 mm) and the flywheel at O0.
+                // The crank bar (com at mid = 50 mm).
                 link(
                     "crank",
                     &[0, 3],
                     &[[0.0, 0.0], [0.1, 0.0]],
-                    &[(1.0, [0.05, 0.0], 0.002), (3.0, [0.0, 0.0], 0.15)],
+                    &[(1.0, [0.05, 0.0], 0.002)],
                     true,
                 ),
                 link(
@@ -551,7 +550,6 @@ fn watt_six_bar_by_hand() -> Hand {
         },
         coms: vec![
             ComText::Mid("O0", "O1"),
-            ComText::At("O0"),
             ComText::Mid("O1", "O2"),
             ComText::Mid("O4", "O2"),
             ComText::Mid("O4", "O5"),
@@ -584,7 +582,7 @@ fn stephenson_six_bar_by_hand() -> Hand {
                     "crank",
                     &[0, 3],
                     &[[0.0, 0.0], [0.12, 0.0]],
-                    &[(1.0, [0.06, 0.0], 0.0015), (3.0, [0.0, 0.0], 0.15)],
+                    &[(1.0, [0.06, 0.0], 0.0015)],
                     true,
                 ),
                 // Frame O1 -> O2; bars O1-O2 and O1-P, each com at its middle.
@@ -623,7 +621,6 @@ fn stephenson_six_bar_by_hand() -> Hand {
         },
         coms: vec![
             ComText::Mid("O0", "O1"),
-            ComText::At("O0"),
             ComText::Mid("O1", "O2"),
             ComText::Mid("O1", "P"),
             ComText::Mid("O4", "O2"),
@@ -718,12 +715,12 @@ fn quick_return_by_hand() -> Hand {
                 },
             ],
             links: vec![
-                // body crank on O-B: 1.5 kg, com at O, 0.15 kg m^2.
+                // body crank on O-B: 1.5 kg, com at O, 0.005 kg m^2.
                 link(
                     "crank",
                     &[0, 2],
                     &[[0.0, 0.0], [0.100, 0.0]],
-                    &[(1.5, [0.0, 0.0], 0.15)],
+                    &[(1.5, [0.0, 0.0], 0.005)],
                     true,
                 ),
                 // body rocker on D-E: 2.0 kg, com at mid = (250, 0) mm, 0.045 kg m^2.
