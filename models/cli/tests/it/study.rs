@@ -820,12 +820,29 @@ fn other_models_run_and_skip_what_they_cannot_do() {
     assert!(!none.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 
-    // The crank-rocker runs everything; its light links make the high-gain PD unstable at
-    // 1 kHz, which the study reports (infinite error, a note) instead of failing.
+    // The crank-rocker runs everything, with gains derived from its light links (d11 from
+    // 0.011 kg m^2) stable at 1 kHz; with the GaitTrainer's high gains set in a file the PD is
+    // unstable there, which the study reports (infinite error, a note) instead of failing.
     let dir = scratch("crank-rocker");
     let stdout = quiet_study("crank-rocker", &dir);
-    assert!(stdout.contains("unstable"), "{stdout}");
+    assert!(
+        !stdout.contains("unstable") && !stdout.contains(" inf |"),
+        "{stdout}"
+    );
     assert!(dir.join("e5_ctc.csv").exists());
+    let cfg = dir.join("spec-gains.toml");
+    std::fs::write(&cfg, "[e4]\nkp_high = 10000\nkd_high = 200\n").unwrap();
+    let stdout = crate::run::stdout(&[
+        "--model",
+        "crank-rocker",
+        "study",
+        "-q",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(stdout.contains("unstable"), "{stdout}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -871,4 +888,138 @@ fn model_without_a_wrist_runs_what_it_can() {
     let summary = read_csv(&out.join("summary.csv")).unwrap();
     assert!(summary.rows.len() > 5, "{:?}", summary.rows);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every model and every synthesized design: the gains derived from the model keep the study finite
+// ---------------------------------------------------------------------------------------------
+
+/// The design `linkage synthesize` emits with its defaults (seed 1, budget 200000, the built-in
+/// stride), as its `model.rs` gives it: its d11 is 0.075 to 0.69 kg m^2, half the
+/// GaitTrainer's smallest.
+fn default_synthesized_design() -> linkage_synth::FourBarDesign {
+    linkage_synth::FourBarDesign {
+        crank_pivot: [-0.212_927_028_853_146_5, -0.602_995_063_075_834_3],
+        rocker_pivot: [0.022_984_923_356_385_465, -0.031_416_365_086_103_24],
+        crank: 0.198_268_107_715_271_6,
+        coupler: 0.254_800_448_860_009_4,
+        rocker: 0.602_559_710_105_003_9,
+        arm: 0.215_680_448_253_123_7,
+        arm_angle: (-104.829_651_550_190_84_f64).to_radians(),
+        branch: linkage_sim::Side::Right,
+        sense: -1.0,
+        phase: 326.940_613_069_189_7_f64.to_radians(),
+    }
+}
+
+/// The whole study, its closed-loop runs shortened (an unstable loop diverges within tens of
+/// milliseconds; E7's one revolution passes every crank angle).
+fn short_study(model: &dyn Model, config: &StudyConfig) -> Computed {
+    let mut cfg = config.clone();
+    cfg.e6.duration = 0.5;
+    cfg.e6.sweep_n = vec![];
+    cfg.e7.revolutions = 1.0;
+    cfg.e7.ramp_time = 0.5;
+    compute(model, &cfg, &Experiment::ALL, false)
+        .unwrap_or_else(|e| panic!("the study of {}: {e}", model.name()))
+}
+
+/// The summary metrics of `c` that are not finite.
+fn not_finite(c: &Computed) -> Vec<String> {
+    c.metrics()
+        .filter(|m| !m.value.is_finite())
+        .map(|m| format!("{} = {}", m.name, m.value))
+        .collect()
+}
+
+#[test]
+fn every_model_and_synthesized_design_runs_the_study_with_finite_metrics() {
+    let mass = linkage_synth::MassModel::default();
+    let mut models = linkage_cli::all();
+    models.push(Box::new(default_synthesized_design().parametric(&mass)));
+    // And whatever a small search emits.
+    let stride = linkage_synth::GaitRecord::builtin()
+        .first_complete_stride(linkage_synth::gait::DEFAULT_BODY_WEIGHT_SUPPORT)
+        .unwrap();
+    let search = linkage_synth::SearchConfig {
+        seed: 3,
+        budget: 2000,
+        ..Default::default()
+    };
+    let found = linkage_synth::synthesize(
+        &linkage_synth::Target::from(&stride),
+        &stride.load,
+        &mass,
+        &search,
+        &mut |_| {},
+    )
+    .unwrap();
+    models.push(Box::new(found.best.parametric(&mass)));
+    for m in &models {
+        let c = short_study(m.as_ref(), &StudyConfig::default());
+        let bad = not_finite(&c);
+        assert!(bad.is_empty(), "{}: {bad:?}", m.name());
+        // The closed loops ran where the model has a crank (E2-E5 need a wrist arc).
+        if m.input() == linkage_sim::Input::Revolute {
+            assert!(c.metric("e7_track_max_err").is_some(), "{}", m.name());
+        }
+    }
+}
+
+#[test]
+fn the_spec_gains_fixed_diverge_on_the_synthesized_design_and_derived_ones_do_not() {
+    let design = default_synthesized_design().parametric(&linkage_synth::MassModel::default());
+    let fixed = StudyConfig {
+        e4: linkage_study::config::E4Config {
+            kp_low: Some(100.0),
+            kd_low: Some(2.0),
+            kp_high: Some(10_000.0),
+            kd_high: Some(200.0),
+        },
+        e6: linkage_study::config::E6Config {
+            impedance_k: Some(2000.0),
+            impedance_b: Some(150.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let bad = not_finite(&short_study(&design, &fixed));
+    assert!(
+        bad.iter().any(|b| b.starts_with("e7_track_max_err")),
+        "the high-gain PD diverges: {bad:?}"
+    );
+    // Derived: Kd dt / d11 at most the GaitTrainer's 1.31 (the sampled loop's limit is 2).
+    let gains = linkage_study::Gains::resolve(&StudyConfig::default(), &design).unwrap();
+    let margin = gains.pd_high.kd * 1e-3 / gains.inertia.d11_min;
+    assert!((margin - 1.313).abs() < 0.01, "{margin}");
+    assert!(not_finite(&short_study(&design, &StudyConfig::default())).is_empty());
+}
+
+#[test]
+fn the_gait_trainer_gets_the_spec_gains_and_the_reference_constants_are_its_own() {
+    use linkage_study::gains::{GAIT_TRAINER_D11_MIN, GAIT_TRAINER_FOOTPLATE_MASS_MIN};
+    for m in [
+        &GaitTrainer as &dyn Model,
+        &models::GaitTrainerParametric::default(),
+    ] {
+        let g = linkage_study::Gains::resolve(&StudyConfig::default(), m).unwrap();
+        assert_eq!((g.pd_low.kp, g.pd_low.kd), (100.0, 2.0));
+        assert_eq!((g.pd_high.kp, g.pd_high.kd), (10_000.0, 200.0));
+        assert_eq!((g.impedance_k, g.impedance_b), (2000.0, 150.0));
+        assert_eq!(g.inertia.d11_min, GAIT_TRAINER_D11_MIN);
+        assert_eq!(
+            g.inertia.footplate_mass_min,
+            GAIT_TRAINER_FOOTPLATE_MASS_MIN
+        );
+    }
+    // A set gain is used as written; the others are still derived.
+    let mut cfg = StudyConfig::default();
+    cfg.e4.kd_high = Some(50.0);
+    let g = linkage_study::Gains::resolve(&cfg, &models::CrankRocker).unwrap();
+    assert_eq!(g.pd_high.kd, 50.0);
+    // CrankRocker: d11_min 0.01134 kg m^2, r = 0.0745.
+    assert_eq!(
+        (g.pd_high.kp, g.pd_low.kp, g.pd_low.kd),
+        (745.0, 7.45, 0.149)
+    );
 }
