@@ -54,6 +54,59 @@ pub struct Args {
     /// search).
     #[arg(long, value_enum, default_value_t = Mechanism::FourBar)]
     pub mechanism: Mechanism,
+    /// Name of the emitted `linkage!` model in `model.rs`, a type name in CamelCase (default:
+    /// the --out folder's name in CamelCase, `out/short-step` -> `ShortStep`; else the
+    /// --target file's; else `SynthesizedFourBar` or `SynthesizedSixBar`).
+    #[arg(long, value_name = "NAME", value_parser = parse_name)]
+    pub name: Option<String>,
+}
+
+/// Whether `name` can name a `linkage!` model: an ASCII letter, then letters, digits or `_`.
+fn is_type_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// clap value parser for `--name`.
+fn parse_name(s: &str) -> Result<String, String> {
+    if is_type_name(s) {
+        Ok(s.to_string())
+    } else {
+        Err(format!(
+            "`{s}` cannot name a model: a letter, then letters, digits or _ (CamelCase, e.g. ShortStep)"
+        ))
+    }
+}
+
+/// `text` in CamelCase: its runs of letters and digits, each with its first letter capitalised
+/// (`short-step` -> `ShortStep`); `None` when that cannot name a model.
+fn camel_case(text: &str) -> Option<String> {
+    let name: String = text
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .flat_map(|word| {
+            let mut chars = word.chars();
+            chars
+                .next()
+                .map(|c| c.to_ascii_uppercase())
+                .into_iter()
+                .chain(chars)
+        })
+        .collect();
+    is_type_name(&name).then_some(name)
+}
+
+impl Args {
+    /// The emitted model's name: `--name`, else from the `--out` folder, else from the
+    /// `--target` file, else `fallback`.
+    fn model_name(&self, fallback: &str) -> String {
+        let named = |s: Option<&std::ffi::OsStr>| s.and_then(|s| s.to_str()).and_then(camel_case);
+        self.name
+            .clone()
+            .or_else(|| named(self.out.file_name()))
+            .or_else(|| named(self.target.as_deref()?.file_stem()))
+            .unwrap_or_else(|| fallback.to_string())
+    }
 }
 
 /// What `linkage synthesize` designs.
@@ -241,12 +294,28 @@ pub fn run(
         Mechanism::FourBar => {
             let result = linkage_synth::synthesize(target, load, mass, search, &mut note)
                 .map_err(searched)?;
-            report::files(&problem, &settings, &result, &baseline, args.scale.get())
+            let name = args.model_name(report::model_name::<linkage_synth::FourBarDesign>());
+            report::files(
+                &problem,
+                &settings,
+                &result,
+                &baseline,
+                args.scale.get(),
+                &name,
+            )
         }
         Mechanism::SixBar => {
             let result = linkage_synth::synthesize_six_bar(target, load, mass, search, &mut note)
                 .map_err(searched)?;
-            report::files(&problem, &settings, &result, &baseline, args.scale.get())
+            let name = args.model_name(report::model_name::<linkage_synth::SixBarDesign>());
+            report::files(
+                &problem,
+                &settings,
+                &result,
+                &baseline,
+                args.scale.get(),
+                &name,
+            )
         }
     }
     .map_err(|e| CliError::Failed(e.to_string()))?;
@@ -281,5 +350,40 @@ fn check_out_dir(dir: &Path) -> Result<(), CliError> {
             dir.display()
         ))),
         _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    /// The emitted model's name for `linkage synthesize ARGS`.
+    fn name(args: &[&str]) -> String {
+        let cli = crate::Cli::parse_from(["linkage", "synthesize"].iter().chain(args));
+        match cli.command {
+            crate::Command::Synthesize(a) => a.model_name("SynthesizedFourBar"),
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn the_model_is_named_by_name_else_the_folder_else_the_target() {
+        assert_eq!(name(&["--name", "Stride2"]), "Stride2");
+        assert_eq!(name(&["--out", "out/short-step"]), "ShortStep");
+        assert_eq!(name(&["--out", "runs/a_b.c"]), "ABC");
+        assert_eq!(name(&[]), "Synthesis", "the default out/synthesis");
+        assert_eq!(
+            name(&["--out", "out/2", "--target", "my-path.csv"]),
+            "MyPath"
+        );
+        assert_eq!(
+            name(&["--out", "/", "--target", "9.csv"]),
+            "SynthesizedFourBar"
+        );
+        for bad in ["2x", "a-b", "", "Ünï"] {
+            let e = crate::Cli::try_parse_from(["linkage", "synthesize", "--name", bad]);
+            let e = e.unwrap_err().to_string();
+            assert!(e.contains(&format!("`{bad}` cannot name a model")), "{e}");
+        }
     }
 }

@@ -9,6 +9,19 @@ pub struct SummaryRow {
     pub value: f64,
     pub unit: String,
     pub description: String,
+    /// A count, shown without decimals ([`Summary::add_count`]).
+    pub count: bool,
+}
+
+impl SummaryRow {
+    /// The value as the tables show it: a count as an integer, else 4 significant digits.
+    pub fn shown(&self) -> String {
+        if self.count {
+            format!("{:.0}", self.value)
+        } else {
+            format_sig(self.value, 4)
+        }
+    }
 }
 
 /// Named scalar results (peak and RMS torque, tracking errors, stiffness...).
@@ -60,7 +73,16 @@ impl Summary {
             value,
             unit: unit.to_string(),
             description: description.to_string(),
+            count: false,
         });
+    }
+
+    /// Adds a count (evaluations, samples, a seed), shown as an integer.
+    pub fn add_count(&mut self, metric: &str, count: u64, unit: &str, description: &str) {
+        self.add(metric, count as f64, unit, description);
+        if let Some(row) = self.rows.last_mut() {
+            row.count = true;
+        }
     }
 
     /// The value of the first entry called `metric`.
@@ -85,7 +107,7 @@ impl Summary {
     }
 
     /// A markdown section: the title as a heading, then a table of metric, value (4
-    /// significant digits), unit and description.
+    /// significant digits, a count as an integer), unit and description.
     pub fn to_markdown(&self) -> String {
         let esc = |s: &str| s.replace('|', "\\|");
         let mut out = format!("## {}\n\n", self.title);
@@ -94,7 +116,7 @@ impl Summary {
             out.push_str(&format!(
                 "| {} | {} | {} | {} |\n",
                 esc(&r.metric),
-                format_sig(r.value, 4),
+                r.shown(),
                 esc(&r.unit),
                 esc(&r.description)
             ));
@@ -103,7 +125,7 @@ impl Summary {
     }
 
     /// A plain-text table framed with `+`, `-` and `|`, every line the same width (in
-    /// characters), values right-aligned with 4 significant digits.
+    /// characters), values right-aligned with 4 significant digits (a count as an integer).
     pub fn to_terminal(&self) -> String {
         let cells: Vec<[String; 4]> = self
             .rows
@@ -111,7 +133,7 @@ impl Summary {
             .map(|r| {
                 [
                     r.metric.clone(),
-                    format_sig(r.value, 4),
+                    r.shown(),
                     r.unit.clone(),
                     r.description.clone(),
                 ]

@@ -12,7 +12,8 @@ use linkage_synth::search::SearchResult;
 use linkage_synth::{Param, Reported};
 use std::f64::consts::{PI, TAU};
 
-/// The name of the emitted `linkage!` entry of a design of kind `D`.
+/// The name of the emitted `linkage!` entry of a design of kind `D` when neither `--name` nor
+/// the output folder or the target gives one.
 pub fn model_name<D: Reported>() -> &'static str {
     match D::KIND {
         "six-bar" => "SynthesizedSixBar",
@@ -247,6 +248,7 @@ fn model_rs<D: Reported>(
     settings: &Settings,
     result: &SearchResult<D>,
     scale: f64,
+    entry: &str,
 ) -> String {
     let ev = &result.evaluation;
     format!(
@@ -264,11 +266,11 @@ fn model_rs<D: Reported>(
         1e3 * ev.timed_rms,
         1e3 * ev.shape_rms,
         ev.torque_rms,
-        result.best.model_rs(model_name::<D>(), &settings.mass)
+        result.best.model_rs(entry, &settings.mass)
     )
 }
 
-/// Computes every file of the synthesis.
+/// Computes every file of the synthesis; `entry` names the `linkage!` entry of `model.rs`.
 ///
 /// # Errors
 /// When a table cannot be encoded or a plot cannot be drawn.
@@ -278,6 +280,7 @@ pub fn files<D: Reported>(
     result: &SearchResult<D>,
     baseline: &Baseline,
     scale: f64,
+    entry: &str,
 ) -> Result<Files, ReportError> {
     let target = &problem.target;
     let best = &result.best;
@@ -375,9 +378,9 @@ pub fn files<D: Reported>(
         "W",
         "motor power, largest magnitude",
     );
-    s.add(
+    s.add_count(
         "evaluations",
-        result.evaluations as f64,
+        result.evaluations as u64,
         "-",
         "objective evaluations",
     );
@@ -388,9 +391,9 @@ pub fn files<D: Reported>(
         "over the search's wall time",
     );
     s.add("wall_s", result.wall_s, "s", "the search's wall time");
-    s.add(
+    s.add_count(
         "pareto_points",
-        front.len() as f64,
+        front.len() as u64,
         "-",
         "designs on the front (pareto.csv)",
     );
@@ -400,16 +403,16 @@ pub fn files<D: Reported>(
         "s",
         "one target cycle = one crank turn",
     );
-    s.add(
+    s.add_count(
         "target_samples",
-        target.t.len() as f64,
+        target.t.len() as u64,
         "-",
         "rows of path.csv",
     );
     s.add("target_scale", scale, "-", "about the target's centroid");
-    s.add(
+    s.add_count(
         "seed",
-        settings.search.seed as f64,
+        settings.search.seed,
         "-",
         "of the search (same seed, same result)",
     );
@@ -564,7 +567,7 @@ pub fn files<D: Reported>(
     let files = vec![
         (
             "model.rs",
-            model_rs(problem, settings, result, scale).into_bytes(),
+            model_rs(problem, settings, result, scale, entry).into_bytes(),
         ),
         ("path.csv", csv(&path, "path.csv")?),
         ("torque.csv", csv(&torque, "torque.csv")?),
@@ -623,6 +626,7 @@ mod tests {
                 ..Default::default()
             },
             mechanism: super::super::Mechanism::FourBar,
+            name: None,
         };
         Problem::new(&args, &Settings::default(), &mut |_| {}).unwrap()
     }
@@ -698,7 +702,7 @@ mod tests {
             evaluations: 10,
             wall_s: 0.5,
         };
-        let files = files(&problem, &settings, &result, &baseline, 1.0).unwrap();
+        let files = files(&problem, &settings, &result, &baseline, 1.0, "Stride").unwrap();
         let names: Vec<&str> = files.files.iter().map(|f| f.0).collect();
         assert_eq!(
             names,
@@ -715,6 +719,20 @@ mod tests {
             ]
         );
         assert_eq!(files.summary.get("evaluations_per_s"), Some(20.0));
+        // Counts print as integers, other values with 4 significant digits.
+        let text = files.summary.to_terminal();
+        let shown = |m: &str| {
+            let row = text.lines().find(|l| l.starts_with(&format!("| {m} ")));
+            row.unwrap().split('|').nth(2).unwrap().trim().to_string()
+        };
+        assert_eq!(
+            ["evaluations", "pareto_points", "target_samples", "seed"].map(shown),
+            ["10", "1", "119", "1"]
+        );
+        assert_eq!(shown("evaluations_per_s"), "20.00");
+        assert_eq!(shown("target_scale"), "1.000");
+        let model = String::from_utf8(files.files[0].1.clone()).unwrap();
+        assert!(model.contains("\npub Stride {\n"), "{model}");
         assert_eq!(
             files.summary.get("path_rms_m"),
             Some(result.evaluation.timed_rms)

@@ -117,13 +117,13 @@ const FILES: [&str; 9] = [
 
 #[test]
 fn a_small_synthesis_writes_every_file_with_consistent_numbers() {
-    writes_every_file("four-bar", BUDGET, "SynthesizedFourBar");
+    writes_every_file("four-bar", BUDGET, "StrideFourBar");
 }
 
 #[test]
 fn a_small_six_bar_synthesis_writes_every_file_with_consistent_numbers() {
     // The six-bar's smallest budget.
-    writes_every_file("six-bar", "10000", "SynthesizedSixBar");
+    writes_every_file("six-bar", "10000", "StrideSixBar");
 }
 
 /// A synthesis of `mechanism` at `budget`: every file, numbers that agree, the entry `entry`.
@@ -137,6 +137,8 @@ fn writes_every_file(mechanism: &str, budget: &str, entry: &str) {
         budget,
         "--seed",
         "3",
+        "--name",
+        entry,
         "--out",
         dir.s(),
     ]);
@@ -279,6 +281,8 @@ fn the_same_seed_gives_the_same_design() {
             "1000",
             "--seed",
             "11",
+            "--name",
+            "Same",
             "--out",
             d.s(),
         ]);
