@@ -962,6 +962,34 @@ fn every_model_and_synthesized_design_runs_the_study_with_finite_metrics() {
         // The closed loops ran where the model has a crank (E2-E5 need a wrist arc).
         if m.input() == linkage_sim::Input::Revolute {
             assert!(c.metric("e7_track_max_err").is_some(), "{}", m.name());
+            // E8's peaks are the largest magnitudes of its table's columns, as described.
+            let t = c.table("e8_force_map.csv").unwrap();
+            for (metric, column) in [
+                ("e8_peak_tau_per_fx", "tau_per_fx"),
+                ("e8_peak_tau_per_fy", "tau_per_fy"),
+            ] {
+                let peak = col(t, column).iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+                assert_eq!(c.metric(metric), Some(peak), "{}: {metric}", m.name());
+            }
+            // E6's legends name the controllers as people do.
+            let svg = c
+                .result(Experiment::E6)
+                .and_then(|r| r.artifacts.iter().find(|a| a.file == "e6_stiffness.svg"))
+                .map(|a| match &a.content {
+                    linkage_study::Content::Svg(text) => text.clone(),
+                    linkage_study::Content::Csv(_) => String::new(),
+                })
+                .unwrap();
+            assert!(
+                svg.contains("high-gain PD") && svg.contains("computed torque"),
+                "{}",
+                m.name()
+            );
+            assert!(
+                !svg.contains("pd_high") && !svg.contains(">ctc<"),
+                "{}",
+                m.name()
+            );
         }
     }
 }
