@@ -387,12 +387,12 @@ fn crank_disc_by_hand() -> Hand {
                 rigid("F", 1, 3, 0.2, deg(20.0), (3, 4)),
             ],
             links: vec![
-                // body disc on O0-O1: 6.0 kg, com at O0, 0.15 kg m^2; it carries the pin P.
+                // body disc on O0-O1: 2.0 kg, com at O0, 0.0196 kg m^2; it carries the pin P.
                 link(
                     "disc",
                     &[0, 2, 3],
                     &[[0.0, 0.0], [0.1, 0.0], p],
-                    &[(6.0, [0.0, 0.0], 0.15)],
+                    &[(2.0, [0.0, 0.0], 0.0196)],
                     true,
                 ),
                 // body coupler on P-C: 1.5 kg, com at mid = (175, 0) mm, 0.015 kg m^2.

@@ -101,27 +101,13 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// The study's high PD gains for this light linkage: the defaults (Kp = 1e4 N m/rad,
-/// Kd = 200 N m s/rad) diverge at 1 kHz on its d11 of 0.004 to 0.094 kg m^2 (E4, E6 and E7
-/// then read `inf`); with Kp = 250 and Kd = 5 every run stays finite. For now, while the
-/// study's default gains are being reworked.
-const GAINS: &str = "[e4]\nkp_high = 250.0\nkd_high = 5.0\n";
-
 #[test]
 fn the_study_runs_on_the_users_model() {
+    // With the default configuration: the gains are derived from this light linkage's own
+    // inertia (d11 0.004 to 0.094 kg m^2; the GaitTrainer's high PD gains diverge on it).
     let dir = scratch("study");
-    std::fs::create_dir_all(&dir).unwrap();
-    let config = dir.join("gains.toml");
-    std::fs::write(&config, GAINS).unwrap();
     let out_dir = dir.join("out");
-    let out = stdout(&[
-        "study",
-        "-q",
-        "--config",
-        config.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let out = stdout(&["study", "-q", "--out", out_dir.to_str().unwrap()]);
     let summary = std::fs::read_to_string(out_dir.join("summary.csv")).unwrap();
     let report = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
