@@ -3,14 +3,22 @@
 
 For each model and each starting input (`--angles` in degrees for a crank, `--positions` in
 metres for a linear input; `linkage models` names each model's input unit), `linkage export
-mjcf` writes the model built in its pose there; MuJoCo (RK4, timestep 1e-5 s) lets it swing
-freely from rest for 1 s, and the input joint's qpos is compared every 1 ms with `linkage
-simulate` from the same state. The largest |q_mujoco - q_linkage| must be <= 1e-6 (rad, or m
-for a linear input), and MuJoCo must keep every loop closed (the distance between the two sides
-of each connect, sampled every 1 ms) to < 1e-9 m. The export must be what the check assumes: the
-motor on a hinge (crank) or a slide (linear input) at qpos0 = q0, and hinges + slides - 2
-connects = 1 degree of freedom. A model whose export MuJoCo rejects fails too. Exit status 0
-only if every model passes.
+mjcf` writes the model built in its pose there, and MuJoCo (RK4, timestep 1e-5 s) runs it from
+rest for 1 s twice: a free swing (ctrl = 0), and driven by a constant effort T on its motor
+(ctrl = T: N m on a crank, N on a linear input) against `linkage simulate --torque T`. T is
+HOLD_FRACTION = 1/2 of the effort that holds the model still in its start pose, measured in
+MuJoCo as a generalised force on the input joint (not through the motor): the model falls the
+way it does freely, half as hard, and turns back before the free swing does, so it meets no loop
+limit that the free swing does not. Each run compares the input joint's qpos every 1 ms with
+`linkage simulate` from the same state: the largest |q_mujoco - q_linkage| must be <= 1e-6
+(rad, or m for a linear input), and MuJoCo must keep every loop closed (the distance between
+the two sides of each connect, sampled every 1 ms) to < 1e-9 m. The driven run must also leave
+the free one (both from `linkage simulate`) by at least 1e3 times that tolerance, so that a
+motor applying no effort misses by as much; one with the wrong sign or gain misses by the same
+order. The export must be what the check assumes: the motor on a hinge (crank) or a slide
+(linear input) at qpos0 = q0, and hinges + slides - 2 connects = 1 degree of freedom. A model
+whose export MuJoCo rejects, or whose run `linkage simulate` refuses (at a loop that cannot
+close), fails too. Exit status 0 only if every model passes.
 
     python tests/mujoco/check.py [--linkage target/release/linkage] [--angles 0 120]
                                  [--positions 0 0.3]
@@ -33,6 +41,11 @@ DURATION = 1.0
 SAMPLE = 1e-3
 MAX_DQ = 1e-6  # rad, or m for a linear input
 MAX_GAP = 1e-9  # m
+# The driven effort, as a fraction of the effort that holds the model still in its start pose.
+HOLD_FRACTION = 0.5
+# The least max |q_driven - q_free| (both from `linkage simulate`) a driven run must show, rad or
+# m: a motor that applies no effort then misses by 1e3 times the tolerance.
+MIN_APART = 1e3 * MAX_DQ
 
 
 def run(linkage, *args):
@@ -58,8 +71,9 @@ def start_args(unit, start):
     return ["--q0-deg", str(start)] if unit == "rad" else ["--q0", str(start)]
 
 
-def linkage_swing(linkage, model, start):
-    text = run(linkage, "--model", model, "simulate", *start,
+def linkage_swing(linkage, model, start, effort):
+    """`linkage simulate` from rest under the constant `effort` (N m, or N): rows t, q, qd."""
+    text = run(linkage, "--model", model, "simulate", *start, "--torque", repr(effort),
                "--duration", str(DURATION), "--rate", str(1.0 / SAMPLE))
     rows = list(csv.reader(io.StringIO(text)))
     assert rows[0] == ["t", "q", "qd"], rows[0]
@@ -80,7 +94,9 @@ def connect_gaps(m, d):
     return np.array(gaps)
 
 
-def mujoco_swing(path, q0, unit):
+def load(path, q0, unit):
+    """The exported model, checked to be what the check assumes; returns it, the input joint
+    and its (hinges, slides, connects)."""
     m = mujoco.MjModel.from_xml_path(path)
     if m.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4 or m.opt.timestep != TIMESTEP:
         raise RuntimeError("the export does not ask for RK4 at 1e-5 s")
@@ -97,11 +113,33 @@ def mujoco_swing(path, q0, unit):
     if hinges + slides != m.njnt or connects != m.neq or hinges + slides - 2 * connects != 1:
         raise RuntimeError(f"{m.njnt} joints ({hinges} hinges, {slides} slides), {m.neq} equalities "
                            f"({connects} connects): not one planar degree of freedom")
-    adr = m.jnt_qposadr[joint]
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
-    if abs(d.qpos[adr] - q0) > 1e-15:
-        raise RuntimeError(f"qpos0 {d.qpos[adr]} is not q0 = {q0}")
+    if abs(d.qpos[m.jnt_qposadr[joint]] - q0) > 1e-15:
+        raise RuntimeError(f"qpos0 {d.qpos[m.jnt_qposadr[joint]]} is not q0 = {q0}")
+    return m, joint, (hinges, slides, connects)
+
+
+def holding_effort(m, joint):
+    """The effort on the input (N m, or N) that holds the model still in its built pose: from
+    the input's acceleration at rest with no effort and with a unit generalised force on its
+    joint (`qfrc_applied`, not the motor), d11 qdd = effort - hold."""
+    d = mujoco.MjData(m)
+    dof = m.jnt_dofadr[joint]
+    mujoco.mj_forward(m, d)
+    free = d.qacc[dof]
+    d.qfrc_applied[dof] = 1.0
+    mujoco.mj_forward(m, d)
+    return float(-free / (d.qacc[dof] - free))
+
+
+def mujoco_swing(m, joint, ctrl):
+    """The input's qpos every SAMPLE s from rest with the motor's ctrl held at `ctrl`, and the
+    largest loop gap."""
+    adr = m.jnt_qposadr[joint]
+    d = mujoco.MjData(m)
+    d.ctrl[0] = ctrl
+    mujoco.mj_forward(m, d)
     steps = round(SAMPLE / TIMESTEP)
     n = round(DURATION / SAMPLE)
     q = np.empty(n + 1)
@@ -111,7 +149,57 @@ def mujoco_swing(path, q0, unit):
         mujoco.mj_step(m, d, nstep=steps)
         q[k] = d.qpos[adr]
         gap = max(gap, connect_gaps(m, d).max(initial=0.0))
-    return q, gap, hinges, slides, connects
+    return q, gap
+
+
+def failure(e):
+    """The message of a failed export, run or load."""
+    return e.stderr.strip() if isinstance(e, subprocess.CalledProcessError) else str(e)
+
+
+def check_start(linkage, model, unit, a, path):
+    """The free and the driven run of `model` from the start `a` (deg, or m for a linear
+    input), one printed row each; returns the runs that failed."""
+    q0 = f"{a:g} {'deg' if unit == 'rad' else 'm'}"
+    effort_unit = "N m" if unit == "rad" else "N"
+    start = start_args(unit, a)
+    label = f"{model:<26}{q0:>10}"
+    began = time.time()
+    try:
+        run(linkage, "--model", model, "export", "mjcf", *start, "--out", path)
+        free = linkage_swing(linkage, model, start, 0.0)
+        m, joint, (hinges, slides, connects) = load(path, free[0, 1], unit)
+    except (subprocess.CalledProcessError, ValueError, RuntimeError) as e:
+        print(f"{label}  FAIL: {failure(e)}")
+        return [(model, q0)]
+    failed = []
+    for driven in (False, True):
+        effort = HOLD_FRACTION * holding_effort(m, joint) if driven else 0.0
+        row = f"{label}{effort:>10.4g} {effort_unit:<4}"
+        this = (model, q0, f"{effort:.4g} {effort_unit}")
+        try:
+            ref = linkage_swing(linkage, model, start, effort) if driven else free
+            q, gap = mujoco_swing(m, joint, effort)
+        except (subprocess.CalledProcessError, ValueError, RuntimeError) as e:
+            print(f"{row}  FAIL: {failure(e)}")
+            failed.append(this)
+            continue
+        if len(q) != len(ref):
+            print(f"{row}  FAIL: {len(q)} MuJoCo samples, {len(ref)} from linkage")
+            failed.append(this)
+            continue
+        dq = np.abs(q - ref[:, 1]).max()
+        swing = ref[:, 1].max() - ref[:, 1].min()
+        apart = np.abs(ref[:, 1] - free[:, 1]).max()
+        ok = dq <= MAX_DQ and gap < MAX_GAP and (apart >= MIN_APART or not driven)
+        if not ok:
+            failed.append(this)
+        shown = f"{apart:>10.3e} {unit:<3}" if driven else f"{'-':>10}    "
+        print(f"{row}{dq:>11.3e} {unit:<3}{gap:>11.3e}{hinges:>7}{slides:>7}{connects:>9}"
+              f"{swing:>7.3f} {unit:<3}{shown} {'ok' if ok else 'FAIL'} "
+              f"({time.time() - began:.1f} s)")
+        began = time.time()
+    return failed
 
 
 def main():
@@ -123,39 +211,18 @@ def main():
     parser.add_argument("--positions", type=float, nargs="+", default=[0.0, 0.3],
                         help="starting positions of a linear input, m")
     args = parser.parse_args()
-    print(f"mujoco {mujoco.__version__}; free swing from rest, {DURATION} s, RK4 at {TIMESTEP} s; "
-          f"pass: max |dq| <= {MAX_DQ} (rad, or m for a linear input) and closure gap < {MAX_GAP} m")
-    print(f"{'model':<26}{'q0':>10}{'max_dq':>11}{'':4}{'max_gap_m':>11}"
-          f"{'hinges':>7}{'slides':>7}{'connects':>9}{'swing':>7}{'':5}result")
+    print(f"mujoco {mujoco.__version__}; from rest, {DURATION} s, RK4 at {TIMESTEP} s, free (effort 0) "
+          f"and driven (effort {HOLD_FRACTION} x the one that holds the start pose); pass: max |dq| <= "
+          f"{MAX_DQ} (rad, or m for a linear input), closure gap < {MAX_GAP} m, and the driven run "
+          f">= {MIN_APART:g} apart from the free one")
+    print(f"{'model':<26}{'q0':>10}{'effort':>10}{'':5}{'max_dq':>11}{'':4}{'max_gap_m':>11}"
+          f"{'hinges':>7}{'slides':>7}{'connects':>9}{'swing':>7}{'':4}{'apart':>10}{'':5}result")
     failed = []
     with tempfile.TemporaryDirectory() as tmp:
         for model, unit in models(args.linkage):
             for a in args.angles if unit == "rad" else args.positions:
-                start = time.time()
-                q0 = f"{a:g} {'deg' if unit == 'rad' else 'm'}"
                 path = os.path.join(tmp, f"{model}_{a:g}.xml")
-                try:
-                    run(args.linkage, "--model", model, "export", "mjcf", *start_args(unit, a),
-                        "--out", path)
-                    ref = linkage_swing(args.linkage, model, start_args(unit, a))
-                    q, gap, hinges, slides, connects = mujoco_swing(path, ref[0, 1], unit)
-                except (subprocess.CalledProcessError, ValueError, RuntimeError) as e:
-                    msg = e.stderr.strip() if isinstance(e, subprocess.CalledProcessError) else str(e)
-                    print(f"{model:<26}{q0:>10}  FAIL: {msg}")
-                    failed.append((model, q0))
-                    continue
-                if len(q) != len(ref):
-                    print(f"{model:<26}{q0:>10}  FAIL: {len(q)} MuJoCo samples, {len(ref)} from linkage")
-                    failed.append((model, q0))
-                    continue
-                dq = np.abs(q - ref[:, 1]).max()
-                swing = ref[:, 1].max() - ref[:, 1].min()
-                ok = dq <= MAX_DQ and gap < MAX_GAP
-                if not ok:
-                    failed.append((model, q0))
-                print(f"{model:<26}{q0:>10}{dq:>11.3e} {unit:<3}{gap:>11.3e}{hinges:>7}{slides:>7}"
-                      f"{connects:>9}{swing:>7.3f} {unit:<3} {'ok' if ok else 'FAIL'} "
-                      f"({time.time() - start:.1f} s)")
+                failed += check_start(args.linkage, model, unit, a, path)
     if failed:
         print(f"FAILED: {failed}")
         return 1
