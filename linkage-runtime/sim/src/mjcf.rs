@@ -33,8 +33,11 @@
 //!   8e-7 m at 1e-7), and fractions large enough to close it (>= 1e-4) move q by ~1e-3 rad.
 //!   Giving the block mass in the models file (a `body` line) avoids it; exporting it without a
 //!   body of its own (its partner link carrying slide and hinge) is the way to lift this;
-//! - gravity along -y with the model's value, contacts off, a `motor` on the input joint (a
-//!   torque on a crank, a force on a ram) and a site at the footplate named after its point.
+//! - gravity along -y with the model's value, contacts off, and a site at the footplate named
+//!   after its point;
+//! - one actuator, a `motor` on the input joint `q` with `gear="1"` and no range: its `ctrl` is
+//!   the input effort of the model's equation of motion itself (`linkage simulate --torque`),
+//!   a torque in N m on a crank, a force in N along a ram's rail, positive towards increasing q.
 //!
 //! Solver settings ([`SOLREF`], [`SOLIMP`], [`OPTION`]): see their documentation.
 
@@ -778,11 +781,14 @@ pub fn to_mjcf(mech: &Mechanism, pose: &PoseBuf<f64>) -> Result<String, MjcfErro
         let _ = writeln!(w, "  </equality>");
     }
     let _ = writeln!(w, "  <actuator>");
-    // The crank's torque (N m) or the ram's force along its rail (N).
-    let motor = match input {
-        Input::Revolute => "tau",
-        Input::Prismatic => "force",
+    let (motor, effort) = match input {
+        Input::Revolute => ("tau", "the crank torque in N m"),
+        Input::Prismatic => ("force", "the ram's force along its rail in N"),
     };
+    let _ = writeln!(
+        w,
+        "    <!-- ctrl is {effort}, positive towards increasing q: gear 1, no range. -->"
+    );
     let _ = writeln!(w, r#"    <motor name="{motor}" joint="q" gear="1"/>"#);
     let _ = writeln!(w, "  </actuator>");
     let _ = writeln!(w, "</mujoco>");
@@ -1004,9 +1010,6 @@ mod tests {
             assert_eq!(joints[0].attr("name"), "q");
             assert_eq!(joints[0].nums("ref"), [q0]);
             assert!(joints[1..].iter().all(|j| !j.attrs.contains_key("ref")));
-            let motors = root.find("motor");
-            assert_eq!(motors.len(), 1);
-            assert_eq!(motors[0].attr("joint"), "q");
 
             // Every point of every link where the pose has it, every joint at its pin.
             let mut frames = BTreeMap::new();
@@ -1216,10 +1219,10 @@ mod tests {
     /// Parses the export of `mech` in `pose` and checks what holds for every export: one body
     /// per link in its pose (every point of every link where the pose has it), joints' types and
     /// axes (hinges about z at a point both bodies carry, slides along the guide between a block
-    /// and its guide), `q` first with `ref = q0` and the motor on it, a linear input's `qpos`
-    /// equal to `q` (`pivot + ref u` is the ram), the inertials exact where the model has them,
-    /// connects at pins, one degree of freedom. Returns the root, the world frames and the
-    /// parent of each body.
+    /// and its guide), `q` first with `ref = q0` (the motor on it: the next test), a linear
+    /// input's `qpos` equal to `q` (`pivot + ref u` is the ram), the inertials exact where the
+    /// model has them, connects at pins, one degree of freedom. Returns the root, the world
+    /// frames and the parent of each body.
     fn check_export(
         mech: &Mechanism,
         pose: &PoseBuf<f64>,
@@ -1291,9 +1294,6 @@ mod tests {
         assert_eq!(joints[0].attr("name"), "q");
         assert_eq!(joints[0].nums("ref"), [pose.q]);
         assert!(joints[1..].iter().all(|j| !j.attrs.contains_key("ref")));
-        let motors = root.find("motor");
-        assert_eq!(motors.len(), 1);
-        assert_eq!(motors[0].attr("joint"), "q");
         let (mut hinges, mut slides) = (0, 0);
         for b in &bodies {
             let name = b.attr("name");
@@ -1351,13 +1351,9 @@ mod tests {
         let driven = &mech.links[mech.crank_link()];
         assert_eq!(input_body, driven.name);
         match mech.input() {
-            Input::Revolute => {
-                assert_eq!(joints[0].attr("type"), "hinge");
-                assert_eq!(motors[0].attr("name"), "tau");
-            }
+            Input::Revolute => assert_eq!(joints[0].attr("type"), "hinge"),
             Input::Prismatic => {
                 assert_eq!(joints[0].attr("type"), "slide");
-                assert_eq!(motors[0].attr("name"), "force");
                 let PointKind::Linear { pivot, angle } = mech.points[driven.points[0]].kind else {
                     panic!("a ram on a linear input")
                 };
@@ -1387,6 +1383,64 @@ mod tests {
             "one degree of freedom"
         );
         (root, frames, parent)
+    }
+
+    /// The one actuator is what `tests/mujoco/check.py` drives with `linkage simulate
+    /// --torque`'s effort: a `motor` on `q`, which MuJoCo turns into the generalised force
+    /// `gear * ctrl` on that joint (N m about a hinge, N along a slide), with `gear = 1`, so that
+    /// `ctrl` is the effort itself, positive towards increasing q. Nothing scales or clips it:
+    /// the motor has no other attribute (`ctrlrange`, `forcerange`, `ctrllimited`, `class`, ...),
+    /// no default applies to actuators, and actuation is not disabled.
+    #[test]
+    fn the_motor_takes_ctrl_as_the_input_effort_in_n_m_or_n_unscaled_and_unclipped() {
+        let four_bar = FourBarModel::default();
+        let exports = [
+            (Input::Revolute, export(&four_bar, 0.7).unwrap()),
+            (
+                Input::Revolute,
+                to_mjcf(&offset_slider_crank(), &slider_crank_pose(0.9)).unwrap(),
+            ),
+            (
+                Input::Revolute,
+                to_mjcf(&quick_return(), &quick_return_pose(1.2)).unwrap(),
+            ),
+            (
+                Input::Prismatic,
+                to_mjcf(&linear_rocker(), &linear_rocker_pose(0.1)).unwrap(),
+            ),
+        ];
+        for (input, xml) in exports {
+            let root = parse(&xml);
+            let (name, kind) = match input {
+                Input::Revolute => ("tau", "hinge"),
+                Input::Prismatic => ("force", "slide"),
+            };
+            let actuators = root.find("actuator");
+            assert_eq!(actuators.len(), 1);
+            let [motor] = actuators[0].children.as_slice() else {
+                panic!("one actuator: {:?}", actuators[0].children);
+            };
+            assert_eq!(motor.name, "motor");
+            let attrs: Vec<&str> = motor.attrs.keys().map(String::as_str).collect();
+            assert_eq!(
+                attrs,
+                ["gear", "joint", "name"],
+                "nothing scales or clips ctrl"
+            );
+            assert_eq!(motor.nums("gear"), [1.0], "ctrl is the input effort itself");
+            assert_eq!((motor.attr("name"), motor.attr("joint")), (name, "q"));
+            let q = root.find("joint");
+            assert_eq!((q[0].attr("name"), q[0].attr("type")), ("q", kind));
+            for default in root.find("default") {
+                for c in &default.children {
+                    assert!(["equality", "geom"].contains(&c.name.as_str()), "{c:?}");
+                }
+            }
+            let flags = root.find("flag");
+            assert_eq!(flags.len(), 1);
+            let flag: Vec<&str> = flags[0].attrs.keys().map(String::as_str).collect();
+            assert_eq!(flag, ["contact"], "actuation is not disabled");
+        }
     }
 
     /// The closed-form poses these tests export are the fixtures' (the chain solver's points
