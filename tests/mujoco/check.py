@@ -175,7 +175,7 @@ def check_start(linkage, model, unit, a, path):
     failed = []
     for driven in (False, True):
         effort = HOLD_FRACTION * holding_effort(m, joint) if driven else 0.0
-        row = f"{label}{effort:>10.4g} {effort_unit:<4}"
+        row = f"{label}{effort:>11.4g} {effort_unit:<4}"
         this = (model, q0, f"{effort:.4g} {effort_unit}")
         try:
             ref = linkage_swing(linkage, model, start, effort) if driven else free
@@ -215,7 +215,7 @@ def main():
           f"and driven (effort {HOLD_FRACTION} x the one that holds the start pose); pass: max |dq| <= "
           f"{MAX_DQ} (rad, or m for a linear input), closure gap < {MAX_GAP} m, and the driven run "
           f">= {MIN_APART:g} apart from the free one")
-    print(f"{'model':<26}{'q0':>10}{'effort':>10}{'':5}{'max_dq':>11}{'':4}{'max_gap_m':>11}"
+    print(f"{'model':<26}{'q0':>10}{'effort':>11}{'':5}{'max_dq':>11}{'':4}{'max_gap_m':>11}"
           f"{'hinges':>7}{'slides':>7}{'connects':>9}{'swing':>7}{'':4}{'apart':>10}{'':5}result")
     failed = []
     with tempfile.TemporaryDirectory() as tmp:
