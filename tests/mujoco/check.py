@@ -21,13 +21,18 @@ whose export MuJoCo rejects, or whose run `linkage simulate` refuses (at a loop 
 close), fails too. Exit status 0 only if every model passes.
 
     python tests/mujoco/check.py [--linkage target/release/linkage] [--angles 0 120]
-                                 [--positions 0 0.3]
+                                 [--positions 0 0.3] [--report docs/results/mujoco.md]
+
+`--report FILE` also writes the measured table as Markdown, with the machine, the date and the
+versions, atomically (the committed `docs/results/mujoco.md` is such a file).
 """
 
 import argparse
 import csv
+import datetime
 import io
 import os
+import platform
 import subprocess
 import sys
 import tempfile
@@ -157,9 +162,10 @@ def failure(e):
     return e.stderr.strip() if isinstance(e, subprocess.CalledProcessError) else str(e)
 
 
-def check_start(linkage, model, unit, a, path):
+def check_start(linkage, model, unit, a, path, table):
     """The free and the driven run of `model` from the start `a` (deg, or m for a linear
-    input), one printed row each; returns the runs that failed."""
+    input), one printed row each, also appended to `table` (a dict each); returns the runs that
+    failed."""
     q0 = f"{a:g} {'deg' if unit == 'rad' else 'm'}"
     effort_unit = "N m" if unit == "rad" else "N"
     start = start_args(unit, a)
@@ -194,12 +200,51 @@ def check_start(linkage, model, unit, a, path):
         ok = dq <= MAX_DQ and gap < MAX_GAP and (apart >= MIN_APART or not driven)
         if not ok:
             failed.append(this)
+        table.append({"model": model, "q0": q0, "run": "driven" if driven else "free",
+                      "effort": f"{effort:.3g} {effort_unit}", "dq": f"{dq:.1e} {unit}",
+                      "gap": f"{gap:.1e} m", "swing": f"{swing:.3g} {unit}",
+                      "apart": f"{apart:.3g} {unit}" if driven else "-",
+                      "result": "ok" if ok else "FAIL"})
         shown = f"{apart:>10.3e} {unit:<3}" if driven else f"{'-':>10}    "
         print(f"{row}{dq:>11.3e} {unit:<3}{gap:>11.3e}{hinges:>7}{slides:>7}{connects:>9}"
               f"{swing:>7.3f} {unit:<3}{shown} {'ok' if ok else 'FAIL'} "
               f"({time.time() - began:.1f} s)")
         began = time.time()
     return failed
+
+
+def write_report(path, table, linkage):
+    """The measured table as Markdown, with the machine, the date and the versions, written to a
+    temporary name beside `path` and renamed."""
+    columns = [("model", "model"), ("q0", "q0"), ("run", "run"), ("effort", "effort T"),
+               ("dq", "max \\|dq\\|"), ("gap", "max loop gap"), ("swing", "swing"),
+               ("apart", "apart"), ("result", "result")]
+    lines = [
+        "# The MuJoCo check, measured",
+        "",
+        f"Written by `tests/mujoco/check.py --report` on {datetime.date.today().isoformat()}: "
+        f"MuJoCo {mujoco.__version__}, NumPy {np.__version__}, Python {platform.python_version()}, "
+        f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, "
+        f"`{os.path.basename(linkage)}` of this checkout.",
+        "",
+        f"Each model from rest for {DURATION:g} s in MuJoCo (RK4, timestep {TIMESTEP:g} s) against "
+        f"`linkage simulate`, sampled every {SAMPLE:g} s: free (effort 0) and driven (effort T = "
+        f"{HOLD_FRACTION:g} of the one that holds the start pose, on the motor). `max |dq|`: the "
+        f"largest difference of the input (rad, or m for a linear input; pass <= {MAX_DQ:g}); "
+        f"`max loop gap`: the largest distance between the two sides of a connect (pass < "
+        f"{MAX_GAP:g} m); `swing`: the range of q; `apart`: the largest |q_driven - q_free| in "
+        f"`linkage simulate` (pass >= {MIN_APART:g}).",
+        "",
+        "| " + " | ".join(title for _, title in columns) + " |",
+        "|" + "---|" * len(columns),
+    ]
+    for row in table:
+        lines.append("| " + " | ".join(row[key] for key, _ in columns) + " |")
+    text = "\n".join(lines) + "\n"
+    folder = os.path.dirname(os.path.abspath(path))
+    with tempfile.NamedTemporaryFile("w", dir=folder, delete=False, suffix=".tmp") as f:
+        f.write(text)
+    os.replace(f.name, path)
 
 
 def main():
@@ -210,6 +255,7 @@ def main():
                         help="starting crank angles, degrees")
     parser.add_argument("--positions", type=float, nargs="+", default=[0.0, 0.3],
                         help="starting positions of a linear input, m")
+    parser.add_argument("--report", help="also write the measured table to this Markdown file")
     args = parser.parse_args()
     print(f"mujoco {mujoco.__version__}; from rest, {DURATION} s, RK4 at {TIMESTEP} s, free (effort 0) "
           f"and driven (effort {HOLD_FRACTION} x the one that holds the start pose); pass: max |dq| <= "
@@ -218,11 +264,14 @@ def main():
     print(f"{'model':<26}{'q0':>10}{'effort':>11}{'':5}{'max_dq':>11}{'':4}{'max_gap_m':>11}"
           f"{'hinges':>7}{'slides':>7}{'connects':>9}{'swing':>7}{'':4}{'apart':>10}{'':5}result")
     failed = []
+    table = []
     with tempfile.TemporaryDirectory() as tmp:
         for model, unit in models(args.linkage):
             for a in args.angles if unit == "rad" else args.positions:
                 path = os.path.join(tmp, f"{model}_{a:g}.xml")
-                failed += check_start(args.linkage, model, unit, a, path)
+                failed += check_start(args.linkage, model, unit, a, path, table)
+    if args.report:
+        write_report(args.report, table, args.linkage)
     if failed:
         print(f"FAILED: {failed}")
         return 1
