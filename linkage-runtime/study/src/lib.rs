@@ -9,18 +9,19 @@
 //!    text) and its summary metrics. Nothing touches the file system.
 //! 2. [`Computed::write`]: only when everything has been computed is the output directory
 //!    created and each file written atomically ([`crate::report::write_atomic`]: a temporary name,
-//!    then a rename), so an interrupted run never leaves a half-written file over a good one.
+//!    then a rename), so an interrupted run never leaves a half-written file over a good one. The
+//!    summary (`summary.csv`, `summary.md`) and the page `index.html` come last.
 //!
 //! # Experiments that cannot run on a model
 //!
 //! E2 to E5 need the wrist-arc plan to the folded dead centre, which only a crank-rocker whose
 //! wrist arc reaches that dead centre has (the drag link, a double crank, has no dead centres).
 //! Such an experiment is *skipped*: it writes nothing, its reason is printed and recorded in
-//! `summary.md`, and the others run. The run succeeds if every requested experiment either ran
-//! or was skipped for such a structural reason, and at least one ran; a run where nothing could
-//! run is an error ([`StudyError::NothingRan`]). Any other failure (for example a simulation that
-//! diverges with extreme gains) stops the run with an error naming the experiment, before any
-//! file is written.
+//! `summary.md` and `index.html`, and the others run. The run succeeds if every requested
+//! experiment either ran or was skipped for such a structural reason, and at least one ran; a
+//! run where nothing could run is an error ([`StudyError::NothingRan`]). Any other failure (for
+//! example a simulation that diverges with extreme gains) stops the run with an error naming the
+//! experiment, before any file is written.
 //!
 //! # Plant and feedback
 //!
@@ -44,6 +45,8 @@
 //!   notes) and how it stops ([`Stop`]); [`Outcome`].
 //! - `summary`: [`Computed`], everything a study computed, and its summary and notes.
 //! - `output`: writing the files ([`Computed::write`], [`check_out_dir`]).
+//! - `page`: `index.html` ([`Computed::index_html`]), the run's summary, plots and files as one
+//!   page to open from disk.
 //! - `helpers`: grids, statistics and log tables shared by the experiments.
 //! - `written`: a value as the user wrote it ([`written::Written`], [`written::TomlSource`]), for
 //!   the errors of the configuration and of the command line.
@@ -68,6 +71,7 @@ mod context;
 mod experiment;
 mod helpers;
 mod output;
+mod page;
 mod result;
 mod run;
 mod summary;
@@ -79,6 +83,7 @@ pub use helpers::{
     angle_grid, deg_0_360, log_series, log_table, max_abs, max_error, rms, sample_times, stroke,
 };
 pub use output::{check_out_dir, SUMMARY_FILES};
+pub use page::PAGE_FILE;
 pub use result::{Artifact, Content, ExperimentResult, Metric, Outcome, Stop};
 pub use run::{compute, run, StudyError, StudyRun};
 pub use summary::Computed;

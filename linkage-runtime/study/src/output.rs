@@ -1,7 +1,7 @@
 //! Writing the results: every file of a [`Computed`] study, each atomically, and the checks
 //! on the output directory that create nothing.
 
-use super::{Computed, Content, StudyError};
+use super::{Computed, Content, StudyError, PAGE_FILE};
 use crate::report;
 use std::path::{Path, PathBuf};
 
@@ -10,7 +10,7 @@ pub const SUMMARY_FILES: [&str; 2] = ["summary.csv", "summary.md"];
 
 impl Computed {
     /// Writes every file into `dir` (created if needed), each atomically; returns the paths in
-    /// writing order, the summary files last.
+    /// writing order, the summary files and then the page last.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         check_out_dir(dir)?;
         std::fs::create_dir_all(dir).map_err(|e| StudyError::OutDir {
@@ -33,6 +33,9 @@ impl Computed {
         written.push(path);
         let path = dir.join(SUMMARY_FILES[1]);
         report::write_atomic(&path, self.summary_markdown().as_bytes())?;
+        written.push(path);
+        let path = dir.join(PAGE_FILE);
+        report::write_atomic(&path, self.index_html().as_bytes())?;
         written.push(path);
         Ok(written)
     }

@@ -105,6 +105,7 @@ pub fn compute(
     };
     let computed = Computed {
         model: model.name(),
+        config: config.clone(),
         settings,
         settings_notes,
         outcomes,

@@ -1,7 +1,7 @@
 //! Assembling the summary: [`Computed`] holds every outcome of a study and gives its metrics,
 //! notes, summary table and `summary.md`.
 
-use super::{Experiment, ExperimentResult, Metric, Outcome};
+use super::{Experiment, ExperimentResult, Metric, Outcome, StudyConfig};
 use crate::report::{Summary, Table};
 use std::time::Duration;
 
@@ -10,6 +10,8 @@ use std::time::Duration;
 pub struct Computed {
     /// The model's name.
     pub model: &'static str,
+    /// The settings of the run.
+    pub config: StudyConfig,
     /// Rows for the summary that describe the run rather than one experiment (the plant's foot
     /// mass, the encoder), listed first; empty with the default plant and exact feedback.
     pub settings: Vec<Metric>,

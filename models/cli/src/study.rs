@@ -5,8 +5,8 @@
 //! it (noted in the terminal and in `summary.md`) and at least one ran; 2 for bad arguments or
 //! settings (unknown experiment or model, a missing, malformed or out-of-range `--config`); 1
 //! when an experiment fails, none can run on the model, or the results cannot be written. On
-//! any error no file is written. `summary.csv` and `summary.md` cover the experiments of the
-//! run.
+//! any error no file is written. `summary.csv`, `summary.md` and `index.html` (the results as a
+//! page) cover the experiments of the run.
 
 use super::{CliError, JobArgs};
 use linkage_sim::Model;

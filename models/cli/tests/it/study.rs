@@ -2,11 +2,12 @@
 //! `linkage study` command's files, errors and exit codes.
 
 use crate::run::{linkage, stdout};
+use linkage_sim::text::xml_escape;
 use linkage_sim::{
     dead_centres, simulate, Constant, LogSample, Model, NoForce, SimConfig, ZeroTorque,
 };
-use linkage_study::report::{read_csv, Table};
-use linkage_study::{compute, Computed, Context, Experiment, StudyConfig};
+use linkage_study::report::{format_sig, read_csv, Table};
+use linkage_study::{compute, Computed, Context, Experiment, StudyConfig, PAGE_FILE};
 use models::GaitTrainer;
 use std::path::{Path, PathBuf};
 
@@ -51,6 +52,114 @@ fn listing(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .collect();
     v.sort();
     v
+}
+
+/// Checks that `html` is well formed the way the page is written (XHTML style): after the
+/// doctype one `<html>` element, every element closed in order (`<x ... />` closes itself), and
+/// no `<`, `>` or `&` in text or attribute values but the escapes `&amp;`, `&lt;`, `&gt;`,
+/// `&quot;`.
+fn check_well_formed(html: &str) {
+    let text = |t: &str, at: usize| {
+        assert!(!t.contains('>'), "a bare > at byte {at}: {t}");
+        for (i, _) in t.match_indices('&') {
+            assert!(
+                ["&amp;", "&lt;", "&gt;", "&quot;"]
+                    .iter()
+                    .any(|e| t[i..].starts_with(e)),
+                "a bare & at byte {}: {}",
+                at + i,
+                &t[i..(i + 12).min(t.len())]
+            );
+        }
+    };
+    let mut rest = html
+        .strip_prefix("<!DOCTYPE html>")
+        .expect("the page starts with its doctype");
+    let mut at = html.len() - rest.len();
+    let mut open: Vec<&str> = Vec::new();
+    let mut roots = 0;
+    while let Some(lt) = rest.find('<') {
+        let between = &rest[..lt];
+        text(between, at);
+        if open.is_empty() {
+            assert!(between.trim().is_empty(), "text outside <html>: {between}");
+        }
+        let gt = lt + rest[lt..].find('>').expect("a tag is closed");
+        let tag = &rest[lt + 1..gt];
+        assert!(!tag.contains('<'), "a < inside the tag at byte {}", at + lt);
+        text(tag, at + lt + 1);
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(open.pop(), Some(name), "</{name}> at byte {}", at + lt);
+        } else if !tag.ends_with('/') {
+            let name = tag.split_whitespace().next().expect("a tag has a name");
+            roots += usize::from(open.is_empty());
+            open.push(name);
+        }
+        rest = &rest[gt + 1..];
+        at += gt + 1;
+    }
+    assert!(rest.trim().is_empty(), "text after </html>: {rest}");
+    assert_eq!(open, Vec::<&str>::new(), "elements left open");
+    assert_eq!(roots, 1, "one root element");
+}
+
+/// `dir/index.html`, checked: well formed; nothing from elsewhere (no `http://` or `https://`,
+/// no script); every other file of `dir` linked and every SVG shown as an image; every link and
+/// image naming a file of `dir` or an anchor of the page; each row of `summary.csv` (metric,
+/// value to 4 digits, unit) a row of its summary table, and no other rows. Returns the page.
+fn check_page(dir: &Path) -> String {
+    let page = std::fs::read_to_string(dir.join(PAGE_FILE)).expect("index.html is written");
+    check_well_formed(&page);
+    for bad in ["http://", "https://", "<script", "<link", "url("] {
+        assert!(!page.contains(bad), "the page has {bad}");
+    }
+    let files: Vec<String> = listing(dir).into_iter().map(|(n, _)| n).collect();
+    for f in files.iter().filter(|f| *f != PAGE_FILE) {
+        assert!(
+            page.contains(&format!("<a href=\"{f}\">")),
+            "{f} not linked"
+        );
+        if f.ends_with(".svg") {
+            assert!(page.contains(&format!("<img src=\"{f}\"")), "{f} not shown");
+        }
+    }
+    for attr in ["href=\"", "src=\""] {
+        for (i, _) in page.match_indices(attr) {
+            let value = &page[i + attr.len()..];
+            let value = &value[..value.find('"').unwrap()];
+            match value.strip_prefix('#') {
+                Some(id) => assert!(page.contains(&format!(" id=\"{id}\"")), "no #{id}"),
+                None => assert!(
+                    files.iter().any(|f| f == value),
+                    "{value} is not in {dir:?}"
+                ),
+            }
+        }
+    }
+    let summary = read_csv(&dir.join("summary.csv")).unwrap();
+    for r in &summary.rows {
+        let row = format!(
+            "<tr><td>{}</td><td class=\"num\">{}</td><td>{}</td>",
+            xml_escape(&r[0].to_field()),
+            format_sig(r[1].as_f64(), 4),
+            xml_escape(&r[2].to_field())
+        );
+        assert!(page.contains(&row), "the page lacks {row}");
+    }
+    assert_eq!(
+        page.matches("<tr>").count(),
+        summary.rows.len() + 1,
+        "header and rows"
+    );
+    page
+}
+
+/// The experiments the page has a section for, in order.
+fn page_sections(page: &str) -> Vec<Experiment> {
+    Experiment::ALL
+        .into_iter()
+        .filter(|e| page.contains(&format!("<h2 id=\"{}\">", e.id())))
+        .collect()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -625,10 +734,17 @@ fn the_study_command_writes_every_result() {
     // No temporary files left behind.
     let names: Vec<String> = listing(&dir).into_iter().map(|(n, _)| n).collect();
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    // The page shows all of it, each experiment with its purpose.
+    let page = check_page(&dir);
+    assert_eq!(page_sections(&page), Experiment::ALL);
+    assert_eq!(page.matches("<p class=\"purpose\">").count(), 8);
+    assert!(page.contains(&format!("<h1>Study of {}</h1>", GaitTrainer.name())));
 
-    // A second run replaces the files in place.
+    // A second run replaces the files in place, and the page shows that run only.
     crate::run::stdout(&["study", "e8", "-q", "--out", dir.to_str().unwrap()]);
     assert_eq!(listing(&dir).len(), names.len());
+    let page = std::fs::read_to_string(dir.join(PAGE_FILE)).unwrap();
+    assert_eq!(page_sections(&page), [Experiment::E8]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -650,10 +766,16 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     assert!(
         names
             .iter()
-            .all(|n| n.starts_with("e7_") || n.starts_with("summary")),
+            .all(|n| n.starts_with("e7_") || n.starts_with("summary") || n == PAGE_FILE),
         "{names:?}"
     );
     assert!(names.contains(&"e7_cycle.csv".to_string()));
+    // The page shows E7 alone, and the settings the run used.
+    let page = check_page(&dir);
+    assert_eq!(page_sections(&page), [Experiment::E7]);
+    let config = StudyConfig::from_file(&cfg).unwrap().to_toml();
+    assert!(config.contains("cycle_time = 1.2"), "{config}");
+    assert!(page.contains(&xml_escape(&config)), "{page}");
     let cycle = read_csv(&dir.join("e7_cycle.csv")).unwrap();
     assert_eq!(cycle.len(), 1201);
     assert_eq!(*col(&cycle, "t").last().unwrap(), 1.2);
@@ -684,6 +806,25 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
     std::fs::remove_file(&cfg).unwrap();
+}
+
+#[test]
+fn a_run_of_some_experiments_makes_a_page_of_those() {
+    let dir = scratch("page-e1-e8");
+    stdout(&["study", "e8", "e1", "-q", "--out", dir.to_str().unwrap()]);
+    let names: Vec<String> = listing(&dir).into_iter().map(|(n, _)| n).collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| ["e1_", "e8_", "summary."].iter().any(|p| n.starts_with(p)) || n == PAGE_FILE),
+        "{names:?}"
+    );
+    let page = check_page(&dir);
+    assert_eq!(page_sections(&page), [Experiment::E1, Experiment::E8]);
+    assert_eq!(page.matches("<p class=\"purpose\">").count(), 2);
+    assert!(page.contains("<img src=\"e1_animation.svg\""));
+    assert!(!page.contains("class=\"skipped\""), "{page}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -868,5 +1009,18 @@ fn model_without_a_wrist_runs_what_it_can() {
     assert!(!out.join("e2_trajectory.csv").exists());
     let summary = read_csv(&out.join("summary.csv")).unwrap();
     assert!(summary.rows.len() > 5, "{:?}", summary.rows);
+    // The page has a section for every experiment; the skipped ones give the reason printed.
+    let page = check_page(&out);
+    assert_eq!(page_sections(&page), Experiment::ALL);
+    let reasons: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("note: ")?.split_once(") skipped: "))
+        .map(|(_, reason)| reason)
+        .collect();
+    assert_eq!(reasons.len(), 4, "{text}");
+    for reason in reasons {
+        let shown = format!("<p class=\"skipped\">Skipped: {}</p>", xml_escape(reason));
+        assert!(page.contains(&shown), "{shown} not in the page");
+    }
     let _ = std::fs::remove_dir_all(&out);
 }
