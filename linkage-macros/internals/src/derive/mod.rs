@@ -15,6 +15,7 @@ pub use kinematics::{Circle, Frame, Kinematics};
 
 use crate::model::{Model, Value};
 use crate::sym::{Graph, Id};
+use linkage_runtime::Real;
 
 /// The derivations a model needs, each in its own graph.
 pub struct Derivation {
@@ -70,15 +71,42 @@ pub enum GuardKind {
     Near { target: Id, tolerance: f64 },
 }
 
+/// A guard's sign test: a method of [`Real`], by the name the generated code calls it with,
+/// and the same method on `f64`, which the compile-time checks call. Both come from one token
+/// (`sign_test!`), so the checks and the generated code cannot test different conditions.
+#[derive(Clone, Copy, Debug)]
+pub struct SignTest {
+    /// The method's name (`all_positive`, `all_non_negative`).
+    pub method: &'static str,
+    /// `<f64 as Real>::method`.
+    pub on_f64: fn(f64) -> bool,
+}
+
+/// The [`SignTest`] of the `Real` method `$method`.
+macro_rules! sign_test {
+    ($method:ident) => {
+        SignTest {
+            method: stringify!($method),
+            on_f64: <f64 as Real>::$method,
+        }
+    };
+}
+
 impl GuardKind {
-    /// Whether `value` passes a guard of this kind, as the generated `if !(..)` tests it (NaN
-    /// fails); `None` for [`GuardKind::Near`], whose test needs its target's value.
-    pub fn passes(self, value: f64) -> Option<bool> {
+    /// The sign test the generated code makes for a guard of this kind (`if !(..)` fails it);
+    /// `None` for [`GuardKind::Near`], whose test needs its target's value.
+    pub fn sign_test(self) -> Option<SignTest> {
         match self {
-            GuardKind::Positive | GuardKind::Crossing => Some(value > 0.0),
-            GuardKind::NonNegative => Some(value >= 0.0),
+            GuardKind::Positive | GuardKind::Crossing => Some(sign_test!(all_positive)),
+            GuardKind::NonNegative => Some(sign_test!(all_non_negative)),
             GuardKind::Near { .. } => None,
         }
+    }
+
+    /// Whether `value` passes a guard of this kind: the generated code's own test
+    /// ([`GuardKind::sign_test`]) on `f64` (NaN fails); `None` for [`GuardKind::Near`].
+    pub fn passes(self, value: f64) -> Option<bool> {
+        self.sign_test().map(|t| (t.on_f64)(value))
     }
 }
 
@@ -116,5 +144,44 @@ impl Inputs {
             Value::Const(c) => graph.constant(c),
             Value::Param(p) => self.params[p],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GuardKind;
+
+    /// Each sign guard at the edges of its rule: zero of either sign, the smallest subnormal,
+    /// the smallest normal, the negative subnormal, NaN and the infinities. Pins `> 0` for
+    /// the dyads' and sliders' roots (a toggle fails) and `>= 0` for the wrist's, in the
+    /// compile-time checks and, through the one [`super::SignTest`], in the generated code.
+    #[test]
+    fn sign_guards_at_the_edges() {
+        let tiny = f64::from_bits(1);
+        let edges = [
+            0.0,
+            -0.0,
+            tiny,
+            f64::MIN_POSITIVE,
+            -tiny,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let positive = [false, false, true, true, false, false, true, false];
+        let non_negative = [true, true, true, true, false, false, true, false];
+        for (kind, want) in [
+            (GuardKind::Positive, positive),
+            (GuardKind::Crossing, positive),
+            (GuardKind::NonNegative, non_negative),
+        ] {
+            let got = edges.map(|x| kind.passes(x).expect("a sign guard"));
+            assert_eq!(got, want, "{kind:?} at {edges:?}");
+        }
+        let near = GuardKind::Near {
+            target: crate::sym::Id(0),
+            tolerance: 1.0,
+        };
+        assert_eq!(near.passes(0.0), None);
     }
 }

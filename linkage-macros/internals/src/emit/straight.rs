@@ -250,16 +250,15 @@ impl Body<'_> {
                 GuardKind::Near { target, .. } => Some(self.operand(target)),
                 _ => None,
             };
-            let test = match guard.kind {
-                GuardKind::Positive | GuardKind::Crossing => {
-                    quote!(::linkage_runtime::Real::all_positive(#name))
-                }
-                GuardKind::NonNegative => {
-                    quote!(::linkage_runtime::Real::all_non_negative(#name))
-                }
-                GuardKind::Near { tolerance, .. } => {
+            let test = match (guard.kind, guard.kind.sign_test()) {
+                (GuardKind::Near { tolerance, .. }, _) => {
                     quote!(::linkage_runtime::Real::all_near(#name, #target, #tolerance))
                 }
+                (_, Some(sign)) => {
+                    let method = format_ident!("{}", sign.method);
+                    quote!(::linkage_runtime::Real::#method(#name))
+                }
+                (_, None) => unreachable!("every guard but an arc guard has a sign test"),
             };
             let fail = (self.fail)(guard, &quote!(#name), target.as_ref());
             checks.extend(quote!(if !(#test) { #fail }));
