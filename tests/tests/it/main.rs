@@ -11,3 +11,4 @@ mod models_file;
 mod partial_assembly;
 mod six_bar;
 mod sliders;
+mod tangent;
