@@ -163,3 +163,27 @@ fn a_slider_whose_circle_only_touches_its_rail_does_not_assemble() {
         "{message}"
     );
 }
+
+/// Circles about two ground points at the same place have no crossing to pick at any angle:
+/// the check says so (the centres coincide), not that the circles miss.
+#[test]
+fn a_dyad_about_one_place_twice_is_named_for_it() {
+    let message = refused(
+        "pub Same {
+            ground A = (0, 0);
+            ground D = (0.4, 0);
+            ground E = (0.4, 0);
+            crank B = about A, length 0.1;
+            dyad C = circle(B, 0.35) & circle(D, 0.3), left of B -> D;
+            dyad F = circle(D, 0.1) & circle(E, 0.1), left of D -> E;
+            footplate C;
+            body crank on A-B: mass 1, com at mid, inertia 0.01;
+            body coupler on B-C: mass 2, com at mid, inertia 0.02;
+            body rocker on D-C: mass 1.5, com at mid, inertia 0.01;
+        }",
+    );
+    assert!(
+        message.contains("the circles of dyad `F` are about `D` and `E`, which are at the same place, (0.4, 0) m"),
+        "{message}"
+    );
+}
