@@ -399,6 +399,166 @@ mod tests {
         assert!(F32x8::new(x).all_finite());
     }
 
+    /// Each guard method of a lane vector, with every lane at one edge value and with one lane
+    /// at it among lanes of 1, against the scalar method (which the generated scalar code and,
+    /// through `linkage_codegen`'s guard kinds, the compile-time checks call): zero of either
+    /// sign, the smallest subnormal of either sign, the smallest normal, the largest float,
+    /// NaN and the infinities, of each width.
+    #[test]
+    fn lane_guards_are_the_scalar_guards_at_the_edges() {
+        fn guards<T: Real>(v: T) -> [bool; 4] {
+            let near = v.all_near(T::lit(1.0), 0.5);
+            [v.all_positive(), v.all_non_negative(), v.all_finite(), near]
+        }
+        let edges = |tiny: f64, normal: f64, max: f64| {
+            let special = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+            [0.0, -0.0, tiny, -tiny, normal, max, 1.5]
+                .into_iter()
+                .chain(special)
+        };
+        for x in edges(f64::from_bits(1), f64::MIN_POSITIVE, f64::MAX) {
+            assert_eq!(guards(F64x4::lit(x)), guards(x), "at {x:e}");
+            for k in 0..4 {
+                let mut one = [1.0; 4];
+                one[k] = x;
+                assert_eq!(guards(F64x4::new(one)), guards(x), "lane {k} at {x:e}");
+            }
+        }
+        let (tiny, normal, max) = (f32::from_bits(1), f32::MIN_POSITIVE, f32::MAX);
+        for x in edges(tiny.into(), normal.into(), max.into()).map(|x| x as f32) {
+            assert_eq!(guards(F32x8::lit(x.into())), guards(x), "at {x:e}");
+            for k in 0..8 {
+                let mut one = [1.0; 8];
+                one[k] = x;
+                assert_eq!(guards(F32x8::new(one)), guards(x), "lane {k} at {x:e}");
+            }
+        }
+    }
+
+    /// One guard, `q > 0` (a `NoClosure` holding `q` where it fails), and terms that tell every
+    /// state apart: a model whose batches mix failing and passing states.
+    struct Guarded;
+
+    impl Guarded {
+        fn check<S: Real>(q: S) -> Result<(), LinkageError> {
+            if q.all_positive() {
+                Ok(())
+            } else {
+                Err(LinkageError::NoClosure {
+                    q: q.re(),
+                    input: crate::Input::Revolute,
+                    point: "P",
+                    reason: "q is not positive",
+                })
+            }
+        }
+    }
+
+    /// Only what batch evaluation calls: `terms` and `footplate`.
+    impl crate::Linkage for Guarded {
+        const NAME: &'static str = "Guarded";
+        const POINT_NAMES: &'static [&'static str] = &["P"];
+        const LINK_NAMES: &'static [&'static str] = &[];
+        const FOOTPLATE: &'static str = "P";
+        const INPUT: crate::Input = crate::Input::Revolute;
+        const SOURCE: &'static str = "";
+        const TERMS_OP_COUNTS: crate::OpCounts = crate::OpCounts {
+            adds: 0,
+            muls: 0,
+            divs: 0,
+            negs: 0,
+            sqrts: 0,
+            transcendentals: 0,
+        };
+        type Pose<S: Real> = crate::Pose<S, 1, 0, 0>;
+
+        #[cfg(feature = "alloc")]
+        fn mechanism(&self) -> crate::Mechanism {
+            unreachable!()
+        }
+        fn pose<S: Real>(&self, _: S) -> Result<Self::Pose<S>, LinkageError> {
+            unreachable!()
+        }
+        fn footplate<S: Real>(&self, q: S) -> Result<[S; 2], LinkageError> {
+            Self::check(q)?;
+            Ok([q, q.sqrt()])
+        }
+        fn d11<S: Real>(&self, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn d11_dq<S: Real>(&self, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn c11<S: Real>(&self, _: S, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn gravity<S: Real>(&self, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn potential<S: Real>(&self, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn kinetic<S: Real>(&self, _: S, _: S) -> Result<S, LinkageError> {
+            unreachable!()
+        }
+        fn jacobian<S: Real>(&self, _: S) -> Result<[S; 2], LinkageError> {
+            unreachable!()
+        }
+        fn jacobian_dq<S: Real>(&self, _: S) -> Result<[S; 2], LinkageError> {
+            unreachable!()
+        }
+        fn terms<S: Real>(&self, q: S, qd: S) -> Result<Terms<S>, LinkageError> {
+            Self::check(q)?;
+            let r = q.sqrt();
+            Ok(Terms {
+                d11: q,
+                dd11: qd,
+                c11: q * qd,
+                g: r,
+                potential: q * q,
+                kinetic: qd * qd,
+                footplate: [q, r],
+                jacobian: [qd, q + qd],
+                jacobian_dq: [r * qd, q - qd],
+            })
+        }
+    }
+
+    /// `terms_batch` and `footplate_batch` give each state the scalar call's result: in a
+    /// vector with a failing lane, the passing states their terms (not the vector's error) and
+    /// the failing ones their own error (holding their own `q`, not lane 0's); in full vectors
+    /// every lane's values; in the tail the scalar calls'. For both lane widths.
+    #[test]
+    fn a_failed_vector_is_evaluated_again_state_by_state() {
+        use crate::Linkage;
+        /// Every result `batch` passes on, in order (no_std: in an array, as many as `q`).
+        fn collect<T: Copy, const N: usize>(batch: impl FnOnce(&mut dyn FnMut(T))) -> [T; N] {
+            let mut out = [None; N];
+            let mut n = 0;
+            batch(&mut |r| {
+                out[n] = Some(r);
+                n += 1;
+            });
+            assert_eq!(n, N, "one result per state");
+            out.map(|r| r.expect("one result per state"))
+        }
+        fn check<S: Batch + PartialEq + From<i8>>() {
+            // Vectors of 4 (f64): [1 2 -3 4] fails, [5 6 7 8] passes, tail [9 -10 11];
+            // of 8 (f32): [1 .. 8] fails, tail [9 -10 11].
+            let q = [1, 2, -3, 4, 5, 6, 7, 8, 9, -10, 11].map(S::from);
+            let qd = q.map(|x| x * S::lit(0.5));
+            let terms: [_; 11] = collect(|each| Guarded.terms_batch(&q, &qd, each));
+            let want: [_; 11] = core::array::from_fn(|i| Guarded.terms(q[i], qd[i]));
+            assert_eq!(terms, want);
+            let feet: [_; 11] = collect(|each| Guarded.footplate_batch(&q, each));
+            assert_eq!(feet, q.map(|x| Guarded.footplate(x)));
+            // The batch mixes both: passing states in the failed vector, failing ones after it.
+            assert!(feet[0].is_ok() && feet[2].is_err() && feet[9].is_err() && feet[10].is_ok());
+        }
+        check::<f64>();
+        check::<f32>();
+    }
+
     #[test]
     fn gather_takes_the_first_lanes_and_lit_splats() {
         let xs = [1.0, 2.0, 3.0, 4.0, 5.0];

@@ -168,6 +168,38 @@ mod float_functions {
         assert!((Real::sqrt(2.0_f64) - SQRT_2).abs() < 3e-16);
     }
 
+    /// The guards of the plain floats at the edges of their rules: zero of either sign, the
+    /// smallest subnormal of either sign, the smallest normal, NaN and the infinities.
+    #[test]
+    fn guards_at_the_edges() {
+        fn check<T: Real>(tiny: T, normal: T) {
+            let (zero, inf) = (T::lit(0.0), T::lit(f64::INFINITY));
+            let edges = [
+                zero,
+                -zero,
+                tiny,
+                -tiny,
+                normal,
+                T::lit(f64::NAN),
+                inf,
+                -inf,
+            ];
+            let positive = [false, false, true, false, true, false, true, false];
+            let non_negative = [true, true, true, false, true, false, true, false];
+            let finite = [true, true, true, true, true, false, false, false];
+            for (k, &x) in edges.iter().enumerate() {
+                let got = (x.all_positive(), x.all_non_negative(), x.all_finite());
+                assert_eq!(got, (positive[k], non_negative[k], finite[k]), "{x:?}");
+            }
+            let one = T::lit(1.0);
+            assert!(T::lit(1.5).all_near(one, 0.5) && !T::lit(1.5).all_near(one, 0.4));
+            assert!(T::lit(0.5).all_near(one, 0.5) && !T::lit(0.5).all_near(one, 0.4));
+            assert!(!T::lit(f64::NAN).all_near(one, 1.0));
+        }
+        check(f64::from_bits(1), f64::MIN_POSITIVE);
+        check(f32::from_bits(1), f32::MIN_POSITIVE);
+    }
+
     #[test]
     fn f32_functions_are_the_real_ones() {
         let (s, c) = Real::sin_cos(0.3_f32);
