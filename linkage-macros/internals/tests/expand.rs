@@ -62,3 +62,47 @@ fn errors_come_with_a_fallback_struct() {
     );
     assert!(out.contains("struct Broken"), "{out}");
 }
+
+/// The wrist inverse kinematics says which of its guards failed: the wrist off its arc (the
+/// arc guard), on the crank axis (the crank-tip dyad's centres coincide) or out of the crank's
+/// reach (its circles miss), each once.
+#[test]
+fn the_wrist_ik_names_each_failure() {
+    let out = expand(gait_trainer()).to_string();
+    let file: syn::File = syn::parse_str(&out).expect("the expansion parses as Rust");
+    let src = prettyplease::unparse(&file);
+    let ik = method(&src, "wrist_ik");
+    for reason in ["OffArc", "OnCrankAxis", "Unreachable"] {
+        let path = format!("OutOfReach::{reason}");
+        assert_eq!(ik.matches(&path).count(), 1, "{path} in {ik}");
+    }
+}
+
+/// Each closure guard of the four-bar's `terms` (the dyad's centres apart, its circles
+/// crossing) is checked once, right after the `let` of the value it tests.
+#[test]
+fn each_guard_follows_its_value() {
+    let out = expand(gait_trainer()).to_string();
+    let file: syn::File = syn::parse_str(&out).expect("the expansion parses as Rust");
+    let src = prettyplease::unparse(&file);
+    let terms = method(&src, "terms");
+    let test = "if !(::linkage_runtime::Real::all_positive(";
+    let checks: Vec<usize> = terms.match_indices(test).map(|(i, _)| i).collect();
+    assert_eq!(checks.len(), 2, "{terms}");
+    for at in checks {
+        let tested = terms[at + test.len()..]
+            .split(')')
+            .next()
+            .expect("an argument");
+        let before = terms[..at].trim_end();
+        let last = before.rfind("let ").expect("a let before the guard");
+        let name = before[last + 4..].split(':').next().expect("a typed let");
+        assert_eq!(name, tested, "{}", &terms[last..at + 80]);
+        assert!(before.ends_with(';'), "{}", &terms[last..at + 80]);
+    }
+    assert_eq!(
+        terms.matches("LinkageError::NoClosure").count(),
+        2,
+        "{terms}"
+    );
+}
