@@ -104,3 +104,54 @@ pub fn run(ctx: &Context) -> Result<ExperimentResult, Stop> {
     out.csv("e8_force_map.csv", table);
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::StudyConfig;
+    use linkage_sim::test_models::FourBarModel;
+    use linkage_sim::Model;
+
+    /// The map against virtual work, not the formula it is computed by: holding the linkage at
+    /// rest against a footplate force `F` takes the crank torque `tau` with
+    /// `tau dq + F . dx = 0` for every small crank displacement, so `tau` per newton along x is
+    /// `-dx/dq` and along y `-dy/dq`, here from the footplate's positions at `q +- h` (central
+    /// differences of the pose; the map reads the Jacobian). Gravity and inertia drop out of
+    /// the map (it is the torque difference a unit force makes). Tolerance 1e-8 m/rad: the
+    /// differences' truncation `h^2 |x'''| / 6` is below 1e-12 m/rad and their rounding
+    /// `eps |x| / h` below 1e-9 m/rad at `h` = 1e-6 rad (measured: 6e-11 m/rad at q = 0),
+    /// against map values of order 0.1 m/rad (-0.130 along x at q = 0).
+    #[test]
+    fn the_map_is_the_torque_that_balances_a_unit_force_by_virtual_work() {
+        let model = FourBarModel::default();
+        let config = StudyConfig::default();
+        let out = run(&Context::new(&model, &config, false)).expect("E8 runs");
+        let table = out.table("e8_force_map.csv").expect("the map's table");
+        let column = |name| table.column(name).expect("a column of the map");
+        let (q_deg, fx, fy) = (column("q_deg"), column("tau_per_fx"), column("tau_per_fy"));
+        assert_eq!(q_deg.len(), 361, "0 to 360 deg at 1 deg");
+        let foot = model
+            .point_names()
+            .iter()
+            .position(|&n| n == model.footplate_name())
+            .expect("the footplate is a point");
+        let at = |q: f64| model.pose(q).expect("closes over the turn").points[foot];
+        let h = 1e-6;
+        let mut largest = 0.0f64;
+        for ((&deg, &per_fx), &per_fy) in q_deg.iter().zip(&fx).zip(&fy) {
+            let q = deg.to_radians();
+            let (before, after) = (at(q - h), at(q + h));
+            let dx = (after[0] - before[0]) / (2.0 * h);
+            let dy = (after[1] - before[1]) / (2.0 * h);
+            assert!(
+                (per_fx + dx).abs() < 1e-8 && (per_fy + dy).abs() < 1e-8,
+                "at q = {deg} deg: map ({per_fx}, {per_fy}), virtual work ({}, {})",
+                -dx,
+                -dy
+            );
+            largest = largest.max(per_fx.abs()).max(per_fy.abs());
+        }
+        // The map is not close to zero, where either sign would pass.
+        assert!(largest > 0.1, "{largest}");
+    }
+}
