@@ -527,7 +527,8 @@ mod tests {
     /// `terms_batch` and `footplate_batch` give each state the scalar call's result: in a
     /// vector with a failing lane, the passing states their terms (not the vector's error) and
     /// the failing ones their own error (holding their own `q`, not lane 0's); in full vectors
-    /// every lane's values; in the tail the scalar calls'. For both lane widths.
+    /// every lane's values; in the tail the scalar calls'. For both lane widths, and for batches
+    /// shorter than one vector.
     #[test]
     fn a_failed_vector_is_evaluated_again_state_by_state() {
         use crate::Linkage;
@@ -542,21 +543,28 @@ mod tests {
             assert_eq!(n, N, "one result per state");
             out.map(|r| r.expect("one result per state"))
         }
-        fn check<S: Batch + PartialEq + From<i8>>() {
-            // Vectors of 4 (f64): [1 2 -3 4] fails, [5 6 7 8] passes, tail [9 -10 11];
-            // of 8 (f32): [1 .. 8] fails, tail [9 -10 11].
-            let q = [1, 2, -3, 4, 5, 6, 7, 8, 9, -10, 11].map(S::from);
+        /// The batches at `q` (and `qd = q / 2`) against the scalar calls.
+        fn check<S: Batch + PartialEq + From<i8>, const N: usize>(q: [i8; N]) {
+            let q = q.map(S::from);
             let qd = q.map(|x| x * S::lit(0.5));
-            let terms: [_; 11] = collect(|each| Guarded.terms_batch(&q, &qd, each));
-            let want: [_; 11] = core::array::from_fn(|i| Guarded.terms(q[i], qd[i]));
+            let terms: [_; N] = collect(|each| Guarded.terms_batch(&q, &qd, each));
+            let want: [_; N] = core::array::from_fn(|i| Guarded.terms(q[i], qd[i]));
             assert_eq!(terms, want);
-            let feet: [_; 11] = collect(|each| Guarded.footplate_batch(&q, each));
+            let feet: [_; N] = collect(|each| Guarded.footplate_batch(&q, each));
             assert_eq!(feet, q.map(|x| Guarded.footplate(x)));
-            // The batch mixes both: passing states in the failed vector, failing ones after it.
-            assert!(feet[0].is_ok() && feet[2].is_err() && feet[9].is_err() && feet[10].is_ok());
         }
-        check::<f64>();
-        check::<f32>();
+        // Vectors of 4 (f64): [1 2 -3 4] fails, [5 6 7 8] passes, tail [9 -10 11]; of 8
+        // (f32): [1 .. 8] fails, tail [9 -10 11]. Then batches shorter than a vector: a tail
+        // alone.
+        let mixed = [1, 2, -3, 4, 5, 6, 7, 8, 9, -10, 11];
+        check::<f64, 11>(mixed);
+        check::<f32, 11>(mixed);
+        check::<f64, 3>([1, -2, 3]);
+        check::<f32, 3>([1, -2, 3]);
+        check::<f64, 0>([]);
+        // The batch mixes both: passing states in the failed vector, failing ones after it.
+        let feet: [_; 11] = collect(|each| Guarded.footplate_batch(&mixed.map(f64::from), each));
+        assert!(feet[0].is_ok() && feet[2].is_err() && feet[9].is_err() && feet[10].is_ok());
     }
 
     #[test]

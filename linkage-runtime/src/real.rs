@@ -139,6 +139,9 @@ mod tests {
         assert!((c.eps + 0.3_f64.sin()).abs() < 1e-15);
         // The values are the f64 kernel's, bit for bit.
         assert_eq!((s.re, c.re), Real::sin_cos(0.3_f64));
+        // The real part is what errors report and guards test.
+        assert_eq!(Real::re(Dual64::new(-0.25, 1.0)), -0.25);
+        assert!(!Dual64::new(-0.25, 1.0).all_non_negative() && x.all_positive());
         let r = (x * x + Dual64::lit(1.0)).sqrt();
         assert!((r.eps - 0.3 / (1.09_f64).sqrt()).abs() < 1e-15);
     }
