@@ -63,18 +63,30 @@ fn errors_come_with_a_fallback_struct() {
     assert!(out.contains("struct Broken"), "{out}");
 }
 
-/// The wrist inverse kinematics says which of its guards failed: the wrist off its arc (the
-/// arc guard), on the crank axis (the crank-tip dyad's centres coincide) or out of the crank's
-/// reach (its circles miss), each once.
+/// The wrist inverse kinematics says which of its guards failed, each once: the wrist off its
+/// arc (the arc guard, `all_near`), on the crank axis (the crank-tip dyad's centres coincide,
+/// `all_positive`) or out of the crank's reach (its circles miss, `all_non_negative`).
 #[test]
 fn the_wrist_ik_names_each_failure() {
     let out = expand(gait_trainer()).to_string();
     let file: syn::File = syn::parse_str(&out).expect("the expansion parses as Rust");
     let src = prettyplease::unparse(&file);
     let ik = method(&src, "wrist_ik");
-    for reason in ["OffArc", "OnCrankAxis", "Unreachable"] {
-        let path = format!("OutOfReach::{reason}");
-        assert_eq!(ik.matches(&path).count(), 1, "{path} in {ik}");
+    for (test, reason) in [
+        ("all_near", "OffArc"),
+        ("all_positive", "OnCrankAxis"),
+        ("all_non_negative", "Unreachable"),
+    ] {
+        let check = format!("if !(::linkage_runtime::Real::{test}(");
+        assert_eq!(ik.matches(&check).count(), 1, "{check} in {ik}");
+        let after = &ik[ik.find(&check).expect("counted")..];
+        let named = after.split("OutOfReach::").nth(1).expect("a reason");
+        assert!(named.starts_with(reason), "{test}: {}", &after[..200]);
+        assert_eq!(
+            ik.matches(&format!("OutOfReach::{reason}")).count(),
+            1,
+            "{ik}"
+        );
     }
 }
 
