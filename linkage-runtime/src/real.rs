@@ -139,6 +139,9 @@ mod tests {
         assert!((c.eps + 0.3_f64.sin()).abs() < 1e-15);
         // The values are the f64 kernel's, bit for bit.
         assert_eq!((s.re, c.re), Real::sin_cos(0.3_f64));
+        // The real part is what errors report and guards test.
+        assert_eq!(Real::re(Dual64::new(-0.25, 1.0)), -0.25);
+        assert!(!Dual64::new(-0.25, 1.0).all_non_negative() && x.all_positive());
         let r = (x * x + Dual64::lit(1.0)).sqrt();
         assert!((r.eps - 0.3 / (1.09_f64).sqrt()).abs() < 1e-15);
     }
@@ -166,6 +169,38 @@ mod float_functions {
         );
         assert!((Real::atan2(1.0_f64, 2.0) - ATAN2_1_2).abs() < 1e-16);
         assert!((Real::sqrt(2.0_f64) - SQRT_2).abs() < 3e-16);
+    }
+
+    /// The guards of the plain floats at the edges of their rules: zero of either sign, the
+    /// smallest subnormal of either sign, the smallest normal, NaN and the infinities.
+    #[test]
+    fn guards_at_the_edges() {
+        fn check<T: Real>(tiny: T, normal: T) {
+            let (zero, inf) = (T::lit(0.0), T::lit(f64::INFINITY));
+            let edges = [
+                zero,
+                -zero,
+                tiny,
+                -tiny,
+                normal,
+                T::lit(f64::NAN),
+                inf,
+                -inf,
+            ];
+            let positive = [false, false, true, false, true, false, true, false];
+            let non_negative = [true, true, true, false, true, false, true, false];
+            let finite = [true, true, true, true, true, false, false, false];
+            for (k, &x) in edges.iter().enumerate() {
+                let got = (x.all_positive(), x.all_non_negative(), x.all_finite());
+                assert_eq!(got, (positive[k], non_negative[k], finite[k]), "{x:?}");
+            }
+            let one = T::lit(1.0);
+            assert!(T::lit(1.5).all_near(one, 0.5) && !T::lit(1.5).all_near(one, 0.4));
+            assert!(T::lit(0.5).all_near(one, 0.5) && !T::lit(0.5).all_near(one, 0.4));
+            assert!(!T::lit(f64::NAN).all_near(one, 1.0));
+        }
+        check(f64::from_bits(1), f64::MIN_POSITIVE);
+        check(f32::from_bits(1), f32::MIN_POSITIVE);
     }
 
     #[test]
