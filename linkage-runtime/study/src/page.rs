@@ -109,7 +109,7 @@ impl Computed {
             "<h2 id=\"config\">Configuration</h2>\n<p>The settings of this run, as TOML: saved \
              to a file, they run it again with <code>linkage study --config FILE</code>.</p>\n\
              <pre>{}</pre>\n</body>\n</html>\n",
-            esc(&self.config.to_toml())
+            esc(&self.config_toml)
         );
         h
     }
@@ -214,7 +214,7 @@ mod tests {
         let model: &'static str = Box::leak(hostile("model").into_boxed_str());
         let computed = Computed {
             model,
-            config: StudyConfig::default(),
+            config_toml: StudyConfig::default().to_toml(None),
             settings: Vec::new(),
             settings_notes: vec![hostile("setting")],
             outcomes: vec![

@@ -105,7 +105,7 @@ pub fn compute(
     };
     let computed = Computed {
         model: model.name(),
-        config: config.clone(),
+        config_toml: config.to_toml(Some(model)),
         settings,
         settings_notes,
         outcomes,

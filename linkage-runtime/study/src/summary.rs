@@ -1,7 +1,7 @@
 //! Assembling the summary: [`Computed`] holds every outcome of a study and gives its metrics,
 //! notes, summary table and `summary.md`.
 
-use super::{Experiment, ExperimentResult, Metric, Outcome, StudyConfig};
+use super::{Experiment, ExperimentResult, Metric, Outcome};
 use crate::report::{Summary, Table};
 use std::time::Duration;
 
@@ -10,8 +10,9 @@ use std::time::Duration;
 pub struct Computed {
     /// The model's name.
     pub model: &'static str,
-    /// The settings of the run.
-    pub config: StudyConfig,
+    /// The settings of the run as `--print-config` writes them for the model (the gains it
+    /// derived commented out, with what they were derived from).
+    pub config_toml: String,
     /// Rows for the summary that describe the run rather than one experiment (the plant's foot
     /// mass, the encoder), listed first; empty with the default plant and exact feedback.
     pub settings: Vec<Metric>,
