@@ -576,6 +576,64 @@ fn the_models_file_itself_is_accepted_and_finite() {
     }
 }
 
+/// The crates generated code may name: it must compile in a `#![no_std]` crate whose only
+/// dependencies are the core and the macro, whatever the caller's scope holds.
+const NAMED_CRATES: [&str; 2] = ["core", "linkage_runtime"];
+
+/// The paths of `src` (pretty-printed Rust) that name a crate other than [`NAMED_CRATES`]: an
+/// absolute path (`::x`, not after an identifier or `>`) must start with one of them, and a
+/// relative path may start only with a type (`Self`, a generated or generic type: upper case)
+/// or the `clippy` lint tool, never with a crate or module from the caller's scope. (A
+/// turbofish `::<` is no path start.)
+fn foreign_paths(src: &str) -> Vec<String> {
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut foreign = Vec::new();
+    for (at, _) in src.match_indices("::") {
+        let before = &src[..at];
+        let first: String = src[at + 2..].chars().take_while(|&c| is_ident(c)).collect();
+        let segment = &before[before.trim_end_matches(is_ident).len()..];
+        let ok = match before.chars().last() {
+            // A turbofish, a continued path.
+            _ if first.is_empty() => true,
+            Some('>' | ':') => true,
+            Some(c) if is_ident(c) => {
+                let outer = before[..before.len() - segment.len()].chars().last();
+                matches!(outer, Some(':' | '>'))
+                    || segment.starts_with(|c: char| c.is_ascii_uppercase())
+                    || segment == "clippy"
+            }
+            _ => NAMED_CRATES.contains(&first.as_str()),
+        };
+        if !ok {
+            foreign.push(format!("{segment}::{first}"));
+        }
+    }
+    foreign
+}
+
+#[test]
+fn the_expansion_names_only_core_and_linkage_runtime() {
+    for text in models() {
+        let out = expand(TokenStream::from_str(text).unwrap());
+        let file: syn::File = syn::parse2(out).expect("the expansion parses");
+        let src = prettyplease::unparse(&file);
+        assert_eq!(foreign_paths(&src), Vec::<String>::new(), "{text}");
+    }
+    // The check itself: each of these names a crate from the caller's scope.
+    for bad in [
+        "let v = ::std::vec::Vec::new();",
+        "let x: ::num_dual::Dual64;",
+        "let n = core::f64::consts::PI;",
+        "alloc::vec![]",
+        "fn f() -> ::alloc::boxed::Box<u8>",
+        "<S as ::linkage_macros::X>::f()",
+    ] {
+        assert_eq!(foreign_paths(bad).len(), 1, "{bad}");
+    }
+    let good = "<S as ::linkage_runtime::Real>::sin_cos(x); Self::F; ::core::default::Default::default(); Params::<S>::new(); x.f::<S>()";
+    assert_eq!(foreign_paths(good), Vec::<String>::new());
+}
+
 /// The fuzzer's finds, minimised: accepted models whose terms were NaN or infinite where every
 /// guard passed. `check::finite_terms` now rejects them at the model's name.
 #[test]
