@@ -773,7 +773,9 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
     // The page shows E7 alone, and the settings the run used.
     let page = check_page(&dir);
     assert_eq!(page_sections(&page), [Experiment::E7]);
-    let config = StudyConfig::from_file(&cfg).unwrap().to_toml();
+    let config = StudyConfig::from_file(&cfg)
+        .unwrap()
+        .to_toml(Some(&GaitTrainer));
     assert!(config.contains("cycle_time = 1.2"), "{config}");
     assert!(page.contains(&xml_escape(&config)), "{page}");
     let cycle = read_csv(&dir.join("e7_cycle.csv")).unwrap();
@@ -1089,7 +1091,7 @@ fn not_finite(c: &Computed) -> Vec<String> {
 #[test]
 fn every_model_and_synthesized_design_runs_the_study_with_finite_metrics() {
     let mass = linkage_synth::MassModel::default();
-    let mut models = linkage_cli::all();
+    let mut models = linkage_sim::boxed_models(models::for_each_model);
     models.push(Box::new(default_synthesized_design().parametric(&mass)));
     // And whatever a small search emits.
     let stride = linkage_synth::GaitRecord::builtin()
