@@ -23,7 +23,10 @@
 //! the same stream on every platform), each evaluated once on a grid of `n` crank angles; the
 //! best phase for both senses is the best cyclic shift of that grid against the target
 //! (a cross-correlation) and the best placement the centroid match, both in closed form, so
-//! that one footplate pass scores a whole family of designs.
+//! that one footplate pass scores a whole family of designs. The score is the local stage's
+//! objective at the start, on a subset of the samples: the path residuals and the link
+//! bounds' penalties (without them a target shrunk to a point kept starts whose crank was a
+//! few mm long, far outside the bounds).
 //!
 //! **Local stage.** The best shapes start Levenberg-Marquardt (`levenberg-marquardt`, a port
 //! of MINPACK's `lmder` on nalgebra 0.34, the workspace's version) with a forward-difference
@@ -59,7 +62,8 @@ use std::time::Instant;
 pub struct SearchConfig {
     /// Seed of the random starts: the same seed gives the same result.
     pub seed: u64,
-    /// The most objective evaluations (one evaluation: the footplate at every target sample).
+    /// The most objective evaluations of one search (one evaluation: the footplate at every
+    /// target sample); a six-bar synthesis runs [`crate::six_bar::RESTARTS`] searches.
     pub budget: usize,
     /// The worst transmission angle allowed over the turn, degrees (the angle at O2 must stay
     /// within [min, 180 - min]).
@@ -595,7 +599,8 @@ struct Start {
 }
 
 /// The global stage: `count` random shapes, each scored for both senses at its best phase and
-/// placement; the best `keep` as starts, best first.
+/// placement, with the local stage's link-bound penalties; the best `keep` as starts, best
+/// first.
 fn screen(
     run: &Run,
     config: &SearchConfig,
@@ -656,6 +661,11 @@ fn screen(
         z[8] = TAU * u[6];
         z[9] = 0.0;
         let d = space.decode(&z);
+        // The link bounds' penalties, as the local stage's objective has them (a shape whose
+        // crank is shorter than the shortest link starts far from its refinement's end).
+        let mut pen = [0.0; 6];
+        space.penalties(&d, &mut pen);
+        let penalty: f64 = pen.iter().map(|p| p * p).sum();
         let turn = (0..n).map(|m| TAU * m as f64 / n as f64);
         let twice = |m: usize, f| (curve[m], curve[m + n]) = (f, f);
         if d.footplates_at(turn, twice).is_err() {
@@ -699,7 +709,7 @@ fn screen(
                     + (moved[1] - shift[1]).powi(2)
                     + off[0].powi(2)
                     + off[1].powi(2);
-                let cost = cost + n as f64 * miss;
+                let cost = cost + n as f64 * miss + penalty;
                 if starts.len() >= keep && cost >= starts[keep - 1].cost {
                     continue;
                 }
@@ -782,7 +792,7 @@ pub fn synthesize(
     };
     if let Some(s) = starts.first() {
         progress(&format!(
-            "screened: best start {:.1} mm RMS ({} evaluations, {:.2} s)",
+            "screened: best start {:.1} mm RMS timed, link-bound penalties included ({} evaluations, {:.2} s)",
             1000.0 * (s.cost / n as f64).sqrt(),
             run.evaluations.get(),
             start.elapsed().as_secs_f64()
@@ -920,23 +930,32 @@ impl Run<'_> {
     }
 }
 
-/// The non-dominated designs (no other is at least as good in both and better in one), by
-/// increasing path error.
+/// The non-dominated designs of `refined` (see [`non_dominated`]).
 pub(crate) fn front<D: Clone>(refined: &[Refined<D>]) -> Vec<ParetoPoint<D>> {
-    let mut order: Vec<&Refined<D>> = refined.iter().collect();
-    order.sort_by(|a, b| {
+    non_dominated(
+        refined
+            .iter()
+            .map(|r| ParetoPoint {
+                design: r.design.clone(),
+                timed_rms: r.timed_rms,
+                torque_rms: r.torque_rms,
+            })
+            .collect(),
+    )
+}
+
+/// The non-dominated points (no other is at least as good in both and better in one), by
+/// increasing path error; of equal points the first.
+pub(crate) fn non_dominated<D>(mut points: Vec<ParetoPoint<D>>) -> Vec<ParetoPoint<D>> {
+    points.sort_by(|a, b| {
         a.timed_rms
             .total_cmp(&b.timed_rms)
             .then(a.torque_rms.total_cmp(&b.torque_rms))
     });
     let mut out: Vec<ParetoPoint<D>> = Vec::new();
-    for r in order {
-        if out.last().is_none_or(|p| r.torque_rms < p.torque_rms) {
-            out.push(ParetoPoint {
-                design: r.design.clone(),
-                timed_rms: r.timed_rms,
-                torque_rms: r.torque_rms,
-            });
+    for p in points {
+        if out.last().is_none_or(|o| p.torque_rms < o.torque_rms) {
+            out.push(p);
         }
     }
     out

@@ -30,22 +30,26 @@
 //! many seeded random drag links (most lead nowhere on the stride, so many short runs find more
 //! than a few long ones); a polish of the best and the weighted torque sweep for the front, as
 //! for the four-bar. The
-//! reported design is the one with the smallest timed error of all refined.
+//! reported design is the one with the smallest timed error of all refined. The whole search
+//! runs [`RESTARTS`] times with seeds drawn from the run's, in parallel (`rayon`), and the
+//! best of them is reported: on the stride, seeds 1-10, one search missed the shape target in
+//! 3 (two on a four-bar curve 11.6 mm from it), the best of four in none.
 
 use crate::design::FourBarDesign;
 use crate::driven::{body_lines, Drawing, Driven, Param, Placement, Reported};
 use crate::effort::MassModel;
 use crate::evaluate::{check_inputs, evaluate, SynthError};
 use crate::search::{
-    bounded, check_config, feasible, front, refine_timed, synthesize, DesignSpace, Objective,
-    Refined, Run, SearchConfig, SearchResult, Space,
+    bounded, check_config, feasible, front, non_dominated, refine_timed, synthesize, DesignSpace,
+    Objective, Refined, Run, SearchConfig, SearchResult, Space,
 };
 use crate::shape_fit::minimise_shape;
 use crate::Target;
 use linkage_sim::{GrashofClass, Linkage, LinkageError, PoseView, Side, Terms};
 use models::{WattSixBarParametric, WattSixBarParametricParams};
-use rand::{RngExt, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -503,10 +507,17 @@ const DRAG_KEPT: usize = 6;
 /// constraints on the stride with seed 3).
 pub const MIN_BUDGET: usize = 10 * crate::search::MIN_BUDGET;
 
+/// Independent searches a six-bar synthesis runs, each with the whole budget and its own seed
+/// (on the stride, seeds 1-10: one search met both targets in 7 of 10).
+pub const RESTARTS: usize = 4;
+
 /// Finds the Watt II six-bar whose footplate follows `target` at constant input crank speed
 /// best within `config`'s constraints (see the module doc); `load` and `mass` size the
-/// motor. The four-bar synthesis it starts from has 30 % of the budget, the shape fit 10 %.
-/// `progress` receives a line at each stage.
+/// motor. [`RESTARTS`] independent searches, each with `config.budget` evaluations and a seed
+/// drawn from `config.seed`, run on rayon's threads; the result is the one with the smallest
+/// timed error (the first of equals) with its refined designs, its front merged with the
+/// others', the evaluations summed: the same for a seed whatever the number of threads.
+/// `progress` receives each search's lines once all have ended, in their order.
 pub fn synthesize_six_bar(
     target: &Target,
     load: &[[f64; 2]],
@@ -523,6 +534,67 @@ pub fn synthesize_six_bar(
             reason: format!("a six-bar needs at least {MIN_BUDGET} evaluations"),
         });
     }
+    let start = Instant::now();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let configs: Vec<SearchConfig> = (0..RESTARTS)
+        .map(|_| SearchConfig {
+            seed: rng.next_u64(),
+            ..config.clone()
+        })
+        .collect();
+    let runs: Vec<(Vec<String>, Result<SearchResult<SixBarDesign>, SynthError>)> = configs
+        .par_iter()
+        .map(|c| {
+            let mut lines = Vec::new();
+            let result = search(target, load, mass, c, &mut |l: &str| {
+                lines.push(l.to_string())
+            });
+            (lines, result)
+        })
+        .collect();
+    let mut ok = Vec::new();
+    let mut failed = None;
+    for (k, (lines, result)) in runs.into_iter().enumerate() {
+        for l in lines {
+            progress(&format!("search {}/{RESTARTS}: {l}", k + 1));
+        }
+        match result {
+            Ok(r) => ok.push(r),
+            Err(e) => failed = failed.or(Some(e)),
+        }
+    }
+    let evaluations = ok.iter().map(|r| r.evaluations).sum();
+    let Some(best) = (0..ok.len()).min_by(|&a, &b| {
+        (ok[a].evaluation.timed_rms)
+            .total_cmp(&ok[b].evaluation.timed_rms)
+            .then(a.cmp(&b))
+    }) else {
+        return Err(failed.expect("no search succeeded, so one failed"));
+    };
+    let points = ok.iter().flat_map(|r| r.pareto.iter().cloned()).collect();
+    let best = ok.swap_remove(best);
+    progress(&format!(
+        "best of {RESTARTS} searches: {:.2} mm RMS timed ({evaluations} evaluations, {:.2} s)",
+        1000.0 * best.evaluation.timed_rms,
+        start.elapsed().as_secs_f64()
+    ));
+    Ok(SearchResult {
+        pareto: non_dominated(points),
+        evaluations,
+        wall_s: start.elapsed().as_secs_f64(),
+        ..best
+    })
+}
+
+/// One search of [`synthesize_six_bar`] with `config`'s seed and budget (the module doc's
+/// steps): the four-bar synthesis it starts from has 30 % of the budget, the shape fit 10 %.
+fn search(
+    target: &Target,
+    load: &[[f64; 2]],
+    mass: &MassModel,
+    config: &SearchConfig,
+    progress: &mut dyn FnMut(&str),
+) -> Result<SearchResult<SixBarDesign>, SynthError> {
     let start = Instant::now();
     let four_config = SearchConfig {
         budget: config.budget * 3 / 10,

@@ -44,7 +44,8 @@ pub struct Args {
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Objective evaluations the search may spend, at least 1000 (default 200000; overrides
-    /// the configuration's `budget`).
+    /// the configuration's `budget`); a six-bar runs several independent searches of this
+    /// budget each, on every core.
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_budget)]
     pub budget: Option<usize>,
     #[command(flatten)]

@@ -246,7 +246,7 @@ impl Settings {
             (
                 "budget",
                 c.budget.to_string(),
-                "objective evaluations the search may spend",
+                "objective evaluations the search may spend (a six-bar: each of its independent searches)",
             ),
             (
                 "min_transmission_deg",
