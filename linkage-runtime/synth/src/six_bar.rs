@@ -542,7 +542,7 @@ pub fn synthesize_six_bar(
             ..config.clone()
         })
         .collect();
-    let runs: Vec<(Vec<String>, Result<SearchResult<SixBarDesign>, SynthError>)> = configs
+    let runs: Vec<_> = configs
         .par_iter()
         .map(|c| {
             let mut lines = Vec::new();

@@ -4,4 +4,5 @@
 mod common;
 mod gait_trainer_fit;
 mod six_bar;
+mod six_bar_seeds;
 mod synthesis;
