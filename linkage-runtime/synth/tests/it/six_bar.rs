@@ -4,7 +4,7 @@
 //! reproduces the path.
 
 use linkage_sim::{Linkage, PoseView, Side};
-use linkage_synth::six_bar::feasible_six_bar;
+use linkage_synth::six_bar::{feasible_six_bar, RESTARTS};
 use linkage_synth::{
     evaluate, synthesize_six_bar, Driven, FourBarDesign, MassModel, Reported, SearchConfig,
     SearchResult, SixBarDesign, Target,
@@ -160,7 +160,8 @@ fn known_six_bars_are_recovered_and_every_reported_design_meets_the_constraints(
             if rms < 1e-9 {
                 exact.push((branch, seed));
             }
-            assert!(r.evaluations <= 100_000);
+            // The budget is each independent search's.
+            assert!(r.evaluations <= RESTARTS * 100_000);
             check_six_bar(&r.best, &config);
             for p in &r.pareto {
                 check_six_bar(&p.design, &config);
