@@ -5,5 +5,6 @@ mod common;
 mod feasibility;
 mod gait_trainer_fit;
 mod six_bar;
+mod six_bar_seeds;
 mod synthesis;
 mod torque;
