@@ -115,3 +115,9 @@ pub mod casadi {
         }
     }
 }
+
+/// The README's Rust code blocks, compiled (and run, where they have a `main`) as this crate's
+/// doctests, so that what a user copies from it compiles as written.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeExamples;
