@@ -27,7 +27,7 @@
 use linkage_macros::linkage;
 
 linkage! {
-    /// The crank-rocker that carries the footplate of the gait trainer (SPEC section 2).
+    /// The crank-rocker that carries the footplate of the gait trainer (docs/gait-trainer.md).
     pub GaitTrainer {
         units(length mm, angle deg, mass kg, inertia kgm2);
         ground O0 = (0, 0);

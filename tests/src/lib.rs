@@ -38,7 +38,7 @@ impl Default for Sweep {
 
 /// CasADi's generated C for every dynamics term of the `GaitTrainer`
 /// (`benches/casadi/gait_trainer_terms.c`, written by `benches/casadi/generate.py` from the
-/// geometry of SPEC section 2, compiled by `build.rs` with `-O3 -march=native`).
+/// geometry of docs/gait-trainer.md#the-numbers, compiled by `build.rs` with `-O3 -march=native`).
 pub mod casadi {
     use core::ffi::c_int;
     use linkage_runtime::Terms;

@@ -537,10 +537,10 @@ mod tests {
         // Below and right of the crank tip, and on the right of O1 -> O4.
         assert!(o2[1] < o1[1] && o2[0] > o1[0], "{o2:?}");
         assert!(cross(sub(o4, o1), sub(o2, o1)) < 0.0);
-        // DH offsets of SPEC section 2. theta4's offset 113.3539 deg agrees to 1e-5 deg; the
-        // coupler angle at q = 0 is -15.926770 deg (checked by hand), so theta2's offset
-        // 15.9233 leaves theta2(0) = -0.0035 deg instead of 0: the SPEC constant is rounded from
-        // slightly different source data. Hence the looser bound on theta2.
+        // The published DH offsets (docs/gait-trainer.md#dh-angles). theta4's 113.3539 deg
+        // agrees to 1e-5 deg; the coupler angle at q = 0 is -15.926770 deg (checked by hand),
+        // so theta2's offset 15.9233 leaves theta2(0) = -0.0035 deg instead of 0: the published
+        // constant is rounded from slightly different source data. Hence the looser bound.
         let coupler = s.links[1].angle;
         assert!(
             (coupler.to_degrees() + 15.926_770).abs() < 1e-5,

@@ -2,7 +2,7 @@
 //! pivot O0, crank tip O1, wrist O2, rocker pivot O4, footplate O3), the four-bar geometry they
 //! span (L1, L2, L4, the wrist's assembly side), and what follows from it: the wrist in closed
 //! form, the dead centres, the coupler and rocker directions phi2, phi4 and the DH angles of
-//! the SPEC.
+//! the gait trainer (docs/gait-trainer.md#dh-angles).
 
 use crate::{wrap_angle, wrap_angle_deg, LinkageError, Model, PointKind, PoseBuf, Side};
 use thiserror::Error;
@@ -164,7 +164,7 @@ impl TransmissionRange {
     }
 }
 
-/// The DH offsets of the SPEC's convention, degrees: `theta2 = phi2 - q + offset2`,
+/// The DH offsets (docs/gait-trainer.md#dh-angles), degrees: `theta2 = phi2 - q + offset2`,
 /// `theta4 = phi4 - phi2 - offset4`, chosen so that both angles are 0 at `q = 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DhOffsets {
@@ -801,7 +801,8 @@ mod grashof_tests {
 
     #[test]
     fn the_gait_trainer_is_a_crank_rocker_with_its_transmission_extremes_in_closed_form() {
-        // SPEC: L1 = 185, L2 = 438, L4 = 454 mm, |O0 O4| = 639.3 mm: s + l = 824.3 < 892.
+        // L1 = 185, L2 = 438, L4 = 454 mm, |O0 O4| = 639.3 mm: s + l = 824.3 < 892 (see
+        // docs/gait-trainer.md#the-numbers).
         let m = FourBarModel::default();
         let fb = FourBar::from_model(&m).unwrap();
         let g = fb.grashof();

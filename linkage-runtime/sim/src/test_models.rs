@@ -1,8 +1,8 @@
 //! Hand-written mechanisms and models shared by this crate's unit tests, independent of the
 //! generated ones.
 //!
-//! - [`gait_trainer`] / [`gait_trainer_with`]: the `GaitTrainer` four-bar of SPEC section 2 as a
-//!   [`Mechanism`] (SI units), with the SPEC lengths or with other ones; [`toggle_four_bar`]:
+//! - [`gait_trainer`] / [`gait_trainer_with`]: the `GaitTrainer` four-bar as a
+//!   [`Mechanism`] (SI units), with its lengths or with other ones; [`toggle_four_bar`]:
 //!   one at a toggle of its dyad.
 //! - [`pendulum`]: a single driven link as a [`Mechanism`].
 //! - [`offset_slider_crank`], [`quick_return`], [`linear_rocker`]: one [`Mechanism`] for each
@@ -25,7 +25,7 @@ use num_dual::{Dual2_64, DualNum};
 /// Gravitational acceleration of every test model, m/s^2.
 pub const G: f64 = 9.81;
 
-/// Footplate arm angle relative to the coupler, SPEC section 2.
+/// Footplate arm angle relative to the coupler (docs/gait-trainer.md#the-numbers).
 pub const ARM_ANGLE_DEG: f64 = -54.0;
 
 /// Mass (kg) and inertia about its own centre of mass (kg m^2) of the gait trainer's mass
@@ -63,13 +63,13 @@ fn crank_link(length: f64, mass: MassElement) -> LinkDef {
     }
 }
 
-/// The `GaitTrainer` four-bar of SPEC section 2, SI units. Points in construction order
-/// `O0, O1, O4, O2, O3`; links `crank, coupler, rocker`.
+/// The `GaitTrainer` four-bar (docs/gait-trainer.md#the-numbers), SI units. Points in
+/// construction order `O0, O1, O4, O2, O3`; links `crank, coupler, rocker`.
 pub fn gait_trainer() -> Mechanism {
     gait_trainer_with(&FourBarModel::default())
 }
 
-/// The `GaitTrainer` four-bar with the lengths, rocker pivot and arm angle of `g` (the SPEC
+/// The `GaitTrainer` four-bar with the lengths, rocker pivot and arm angle of `g` (the seed's
 /// masses and inertias, bar centres of mass at mid-length).
 pub fn gait_trainer_with(g: &FourBarModel) -> Mechanism {
     let FourBarModel {

@@ -1,5 +1,5 @@
-//! The study's settings: every number of SPEC section 4, with its default, overridable from a
-//! TOML file.
+//! The study's settings: every number of the study (docs/gait-trainer.md#the-study), with its
+//! default, overridable from a TOML file.
 //!
 //! Every section and every field is optional (`#[serde(default)]`); unknown sections and fields
 //! are errors (`#[serde(deny_unknown_fields)]`), so a misspelt key never goes unnoticed.
@@ -37,7 +37,7 @@
 //!                       # it; else at least 0.001)
 //!
 //! [e4]             # PD gains; each one left out is derived from the model (crate::gains):
-//! kp_low = 100.0    # the GaitTrainer's (SPEC) x d11_min / d11_min of the GaitTrainer
+//! kp_low = 100.0    # the GaitTrainer's x d11_min / d11_min of the GaitTrainer
 //! kd_low = 2.0
 //! kp_high = 10000.0
 //! kd_high = 200.0
@@ -239,7 +239,7 @@ impl E2Config {
 }
 
 /// E4: independent-joint PD gains; each one left out is derived from the model
-/// ([`crate::gains`]: the SPEC's GaitTrainer gains 100, 2, 10000, 200 scaled by the model's
+/// ([`crate::gains`]: the GaitTrainer's published gains 100, 2, 10000, 200 scaled by the model's
 /// smallest `d11` over the turn to the GaitTrainer's).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -399,8 +399,8 @@ impl Default for E8Config {
     }
 }
 
-/// Every setting of the study. `StudyConfig::default()` is SPEC section 4, its gains derived
-/// from the model ([`crate::gains`]; the SPEC's own on the GaitTrainer).
+/// Every setting of the study. `StudyConfig::default()` is docs/gait-trainer.md#the-study, its
+/// gains derived from the model ([`crate::gains`]; the published ones on the GaitTrainer).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StudyConfig {
@@ -961,7 +961,7 @@ fn derivation(gains: Option<(&str, &Result<Gains, String>)>, config: &StudyConfi
     let f = |v: f64| format_sig(v, 4);
     let mut out = format!(
         "#\n# Gains left out (commented out below) are derived from the model (linkage_study::gains):\n\
-         # the SPEC's GaitTrainer gains x r for the PD, r = d11_min / {} kg m^2 (the smallest d11 over\n\
+         # the GaitTrainer's own gains x r for the PD, r = d11_min / {} kg m^2 (the smallest d11 over\n\
          # the turn to the GaitTrainer's), and x s for the impedance, s = m_min / {} kg (the smallest\n\
          # footplate apparent mass d11 / |J|^2 to the GaitTrainer's), to 3 significant digits.\n",
         f(GAIT_TRAINER_D11_MIN),

@@ -3,7 +3,7 @@
 
 use super::StudyError;
 
-/// One experiment of SPEC section 4.
+/// One experiment of the study (docs/gait-trainer.md#the-study).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Experiment {
     E1,

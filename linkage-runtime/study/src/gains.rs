@@ -1,8 +1,9 @@
 //! The controllers' gains of one run: set in the configuration, or derived from the model.
 //!
-//! SPEC section 4 gives gains chosen for the GaitTrainer: PD low `Kp = 100` N m/rad,
-//! `Kd = 2` N m s/rad, high `Kp = 10000`, `Kd = 200` (E4, E6, E7), computed torque
-//! `Kp = 150` 1/s^2, `Kv = 70` 1/s (E5, E6), impedance `K = 2000` N/m, `B = 150` N s/m (E6).
+//! The study (docs/gait-trainer.md#the-study) has gains chosen for the GaitTrainer: PD low
+//! `Kp = 100` N m/rad, `Kd = 2` N m s/rad, high `Kp = 10000`, `Kd = 200` (E4, E6, E7),
+//! computed torque `Kp = 150` 1/s^2, `Kv = 70` 1/s (E5, E6), impedance `K = 2000` N/m,
+//! `B = 150` N s/m (E6).
 //! On a lighter linkage the same torque gains make a faster loop, and the high-gain PD
 //! diverges at the 1 kHz control rate. So a gain the configuration leaves out is derived from
 //! the model: each loop keeps the GaitTrainer's natural frequency `wn` and damping ratio
@@ -24,7 +25,7 @@
 //!   ([`Inertia::footplate_mass_min`], [`GAIT_TRAINER_FOOTPLATE_MASS_MIN`]).
 //!
 //! Each derived gain is rounded to 3 significant digits: the GaitTrainer (and the parametric
-//! model at its defaults) gets exactly the SPEC's numbers whatever the last bits of its `d11`,
+//! model at its defaults) gets exactly the published numbers whatever the last bits of its `d11`,
 //! and the gains read as set by hand. Gravity does not enter the gains: it adds the stiffness
 //! `dg/dq` to the loop (at most 4 N m/rad on the GaitTrainer against `Kp = 100` and 10000),
 //! and its torque sets the PD's static error `g / Kp`, which is what E4 and E6 measure; the
@@ -45,10 +46,11 @@ pub const GAIT_TRAINER_D11_MIN: f64 = 0.152_267_660_032_039_62;
 /// reference of the derived impedance gains.
 pub const GAIT_TRAINER_FOOTPLATE_MASS_MIN: f64 = 3.773_297_432_003_736_7;
 
-/// The SPEC's gains (the GaitTrainer's), in the order low `Kp`, low `Kd`, high `Kp`, high `Kd`.
+/// The GaitTrainer's own gains (docs/gait-trainer.md#the-study), in the order low `Kp`, low
+/// `Kd`, high `Kp`, high `Kd`.
 pub const SPEC_PD: [f64; 4] = [100.0, 2.0, 10_000.0, 200.0];
 
-/// The SPEC's impedance stiffness (N/m) and damping (N s/m).
+/// The GaitTrainer's own impedance stiffness (N/m) and damping (N s/m).
 pub const SPEC_IMPEDANCE: [f64; 2] = [2000.0, 150.0];
 
 /// Crank angles of the measurement over a turn (every 0.1 degree).

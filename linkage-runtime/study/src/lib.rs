@@ -1,5 +1,5 @@
-//! The study of SPEC section 4: experiments E1 to E8 on one model, their tables, plots and a
-//! summary.
+//! The study (docs/gait-trainer.md#the-study): experiments E1 to E8 on one model, their
+//! tables, plots and a summary.
 //!
 //! A run has two phases, so that a bad setting or a failing experiment never leaves a partial
 //! result behind:

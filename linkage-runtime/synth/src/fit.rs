@@ -1,5 +1,6 @@
 //! How far a model's footplate is from a target path when the crank turns at constant speed:
-//! the SPEC's baseline measurement of a design (the synthesis will let the speed vary).
+//! the baseline measurement of a design (docs/gait-trainer.md#beyond-the-seed; the synthesis
+//! will let the speed vary).
 //!
 //! One target cycle of period `T` is matched with one crank turn, `q(t) = q0 + s 2 pi t / T`
 //! (`s = +1` counter-clockwise, `-1` clockwise). For each start angle `q0` on a 0.1 deg grid and

@@ -1,5 +1,5 @@
-//! `linkage study`: experiments E1-E8 of SPEC section 4 on the model, every result written
-//! under `--out` (see [`linkage_study`]).
+//! `linkage study`: experiments E1-E8 (docs/gait-trainer.md#the-study) on the model, every
+//! result written under `--out` (see [`linkage_study`]).
 //!
 //! Exit codes: 0 when every requested experiment ran or was skipped because the model cannot do
 //! it (noted in the terminal and in `summary.md`) and at least one ran; 2 for bad arguments or

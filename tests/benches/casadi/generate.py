@@ -8,13 +8,13 @@ the 12-vector
 
 (the fields of `linkage_runtime::Terms`, in that order; SI units: kg m^2, N m, J, m, m/rad,
 m/rad^2), and writes its C with CasADi's code generator to `gait_trainer_terms.c` beside this
-script. The geometry is written here from ../../../../shared/SPEC.md section 2, independently
+script. The geometry is written here from docs/gait-trainer.md#the-numbers, independently
 of our code generator: the wrist O2 is the circle-circle intersection of circle(O1, L2) and
 circle(O4, L4) on the models file's branch (right of O1 -> O4), the footplate O3 is the
 coupler direction O1 -> O2 turned by -54 deg, 176 mm from O2, the centres of mass are the
 crank axis and the segments' midpoints, and the kinetic energy is that of the links' velocities
-(centres of mass and angular velocities); d11 is SPEC section 3's sum of m |d com / dq|^2 +
-I (d angle / dq)^2, and every derivative is CasADi's (`jacobian`).
+(centres of mass and angular velocities); d11 is the sum of m |d com / dq|^2 +
+I (d angle / dq)^2 of docs/gait-trainer.md#dynamics, and every derivative is CasADi's (`jacobian`).
 
 Written for CasADi's speed, as a user after it would: with common-subexpression elimination
 (`cse`), the C has 120 add, 173 mul, 21 div, 1 sqrt, 1 sin and 1 cos (without `cse`: 366, 534,
@@ -36,7 +36,7 @@ import os
 
 import casadi as ca
 
-# SPEC section 2, in SI.
+# The gait trainer's numbers (docs/gait-trainer.md#the-numbers), in SI.
 O4 = ca.DM([0.5475, 0.330])
 L1, L2, L3, L4 = 0.185, 0.438, 0.176, 0.454
 ARM_ANGLE = -54.0 * ca.pi / 180.0

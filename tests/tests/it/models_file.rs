@@ -1561,15 +1561,16 @@ fn circles(c1: [f64; 2], r1: f64, c2: [f64; 2], r2: f64) -> [[f64; 2]; 2] {
     ]
 }
 
-/// SPEC section 2 at q = 0, by hand: O1 = (185, 0) mm, O2 on circle(O1, 438) and
-/// circle(O4, 454) right of O1 -> O4, O3 = O2 + 176 mm along O1 -> O2 turned by -54 deg.
+/// The gait trainer (docs/gait-trainer.md#the-numbers) at q = 0, by hand: O1 = (185, 0) mm,
+/// O2 on circle(O1, 438) and circle(O4, 454) right of O1 -> O4, O3 = O2 + 176 mm along
+/// O1 -> O2 turned by -54 deg.
 #[test]
 fn the_gait_trainer_footplate_at_q_0_is_the_hand_construction() {
     let o1 = [0.185, 0.0];
     let o4 = [0.5475, 0.330];
     let o2 = circles(o1, 0.438, o4, 0.454)[1]; // the right one
     assert!(cross(sub(o4, o1), sub(o2, o1)) < 0.0);
-    // SPEC: at q = 0 the wrist is below and right of the crank tip.
+    // As documented: at q = 0 the wrist is below and right of the crank tip.
     assert!(o2[0] > o1[0] && o2[1] < 0.0, "{o2:?}");
     let u = [(o2[0] - o1[0]) / 0.438, (o2[1] - o1[1]) / 0.438];
     let (s, c) = (-54f64).to_radians().sin_cos();
@@ -1675,7 +1676,7 @@ fn dead_centres_are_the_law_of_cosines() {
         match (ext, fold, dead_centres(model.as_ref())) {
             (Some(e), Some(f), Ok(dc)) => {
                 // Both closed forms in f64 (an acos near its well-conditioned middle, an
-                // atan2): ~1e-15 rad; 1e-9 rad is the brief's tolerance.
+                // atan2): ~1e-15 rad; 1e-9 rad leaves a wide margin.
                 for (what, want, got) in [("extended", e, dc.extended), ("folded", f, dc.folded)] {
                     assert!(
                         wrap(got - want).abs() < 1e-9,
@@ -1698,9 +1699,9 @@ fn dead_centres_are_the_law_of_cosines() {
             (e, f, got) => panic!("{name}: by hand {e:?} {f:?}, runtime {got:?}"),
         }
     }
-    // The SPEC's gait trainer numbers (fixture comment: folded near 176.6 deg, extended near
-    // -11.5 deg) are what the closed form gives from the hand reading, a check of the closed
-    // form itself.
+    // The gait trainer's documented dead centres (fixture comment: folded near 176.6 deg,
+    // extended near -11.5 deg) are what the closed form gives from the hand reading, a check
+    // of the closed form itself.
     let gt = gait_trainer_by_hand("GaitTrainer");
     let fold = dead_centre_by_hand(&gt, false).unwrap().to_degrees();
     let ext = dead_centre_by_hand(&gt, true).unwrap().to_degrees();

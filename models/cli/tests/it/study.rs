@@ -1,5 +1,5 @@
-//! The study (SPEC section 4) on the real `GaitTrainer`: the experiments' numbers, and the
-//! `linkage study` command's files, errors and exit codes.
+//! The study (docs/gait-trainer.md#the-study) on the real `GaitTrainer`: the experiments'
+//! numbers, and the `linkage study` command's files, errors and exit codes.
 
 use crate::run::{linkage, stdout};
 use linkage_sim::text::xml_escape;
@@ -408,8 +408,8 @@ fn e3_and_e8_agree_with_newton_euler() {
     );
 }
 
-/// E1's Grashof margin and transmission-angle extremes against their closed form from the SPEC
-/// numbers: the transmission angle at the wrist is extreme where the crank tip lies on the
+/// E1's Grashof margin and transmission-angle extremes against their closed form from the
+/// seed's numbers: the transmission angle at the wrist is extreme where the crank tip lies on the
 /// line O0 O4 (|O1 O4| = g -+ L1), cos mu = (L2^2 + L4^2 - d^2) / (2 L2 L4).
 #[test]
 fn e1_reports_the_grashof_class_and_the_transmission_angle() {
@@ -797,7 +797,7 @@ fn one_experiment_runs_alone_and_the_config_overrides_defaults() {
         assert!((load[k] - free[k] - 500.0 * jy).abs() < 1e-9);
     }
     // --print-config shows the effective settings, the gains derived from the model (the
-    // SPEC's on the GaitTrainer) commented out, and what they were derived from.
+    // published ones on the GaitTrainer) commented out, and what they were derived from.
     let text = stdout(&["study", "--print-config", "--config", cfg.to_str().unwrap()]);
     assert!(
         text.contains("cycle_time = 1.2")
