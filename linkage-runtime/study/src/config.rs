@@ -49,7 +49,7 @@
 //! ```
 
 use crate::gains::{
-    Gains, GAIT_TRAINER_D11_MIN, GAIT_TRAINER_FOOTPLATE_MASS_MIN, SPEC_IMPEDANCE, SPEC_PD,
+    Gains, GAIT_TRAINER_D11_MIN, GAIT_TRAINER_FOOTPLATE_MASS_MIN, SEED_IMPEDANCE, SEED_PD,
 };
 use crate::report::format_sig;
 use crate::written::{shown, TomlSource};
@@ -613,22 +613,22 @@ impl StudyConfig {
         let resolved = gains.as_ref().and_then(|(_, g)| g.as_ref().ok());
         let derived = |f: fn(&Gains) -> f64| resolved.map(f);
         let pd = [
-            gain(e4.kp_low, derived(|g| g.pd_low.kp), SPEC_PD[0], "r"),
-            gain(e4.kd_low, derived(|g| g.pd_low.kd), SPEC_PD[1], "r"),
-            gain(e4.kp_high, derived(|g| g.pd_high.kp), SPEC_PD[2], "r"),
-            gain(e4.kd_high, derived(|g| g.pd_high.kd), SPEC_PD[3], "r"),
+            gain(e4.kp_low, derived(|g| g.pd_low.kp), SEED_PD[0], "r"),
+            gain(e4.kd_low, derived(|g| g.pd_low.kd), SEED_PD[1], "r"),
+            gain(e4.kp_high, derived(|g| g.pd_high.kp), SEED_PD[2], "r"),
+            gain(e4.kd_high, derived(|g| g.pd_high.kd), SEED_PD[3], "r"),
         ];
         let imp = [
             gain(
                 e6.impedance_k,
                 derived(|g| g.impedance_k),
-                SPEC_IMPEDANCE[0],
+                SEED_IMPEDANCE[0],
                 "s",
             ),
             gain(
                 e6.impedance_b,
                 derived(|g| g.impedance_b),
-                SPEC_IMPEDANCE[1],
+                SEED_IMPEDANCE[1],
                 "s",
             ),
         ];

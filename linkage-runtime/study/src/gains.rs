@@ -48,10 +48,10 @@ pub const GAIT_TRAINER_FOOTPLATE_MASS_MIN: f64 = 3.773_297_432_003_736_7;
 
 /// The GaitTrainer's own gains (docs/gait-trainer.md#the-study), in the order low `Kp`, low
 /// `Kd`, high `Kp`, high `Kd`.
-pub const SPEC_PD: [f64; 4] = [100.0, 2.0, 10_000.0, 200.0];
+pub const SEED_PD: [f64; 4] = [100.0, 2.0, 10_000.0, 200.0];
 
 /// The GaitTrainer's own impedance stiffness (N/m) and damping (N s/m).
-pub const SPEC_IMPEDANCE: [f64; 2] = [2000.0, 150.0];
+pub const SEED_IMPEDANCE: [f64; 2] = [2000.0, 150.0];
 
 /// Crank angles of the measurement over a turn (every 0.1 degree).
 const TURN_STEPS: usize = 3600;
@@ -170,15 +170,15 @@ impl Gains {
         };
         Gains {
             pd_low: PdGains {
-                kp: pd(e4.kp_low, SPEC_PD[0]),
-                kd: pd(e4.kd_low, SPEC_PD[1]),
+                kp: pd(e4.kp_low, SEED_PD[0]),
+                kd: pd(e4.kd_low, SEED_PD[1]),
             },
             pd_high: PdGains {
-                kp: pd(e4.kp_high, SPEC_PD[2]),
-                kd: pd(e4.kd_high, SPEC_PD[3]),
+                kp: pd(e4.kp_high, SEED_PD[2]),
+                kd: pd(e4.kd_high, SEED_PD[3]),
             },
-            impedance_k: imp(e6.impedance_k, SPEC_IMPEDANCE[0]),
-            impedance_b: imp(e6.impedance_b, SPEC_IMPEDANCE[1]),
+            impedance_k: imp(e6.impedance_k, SEED_IMPEDANCE[0]),
+            impedance_b: imp(e6.impedance_b, SEED_IMPEDANCE[1]),
             inertia,
         }
     }
