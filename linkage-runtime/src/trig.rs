@@ -7,7 +7,7 @@
 //! (multiplications and additions written apart, never fused), so a lane of a vector gets the
 //! scalar's result bit for bit: batch evaluation in lanes and the scalar call agree exactly.
 //! It is cheaper than glibc's `sincos` (about 60 instructions fewer per GaitTrainer `terms`
-//! call, see the README's speed section) and within 1.5 ulps of the correctly rounded result
+//! call, see docs/speed.md) and within 1.5 ulps of the correctly rounded result
 //! on its range (tested).
 //! Arguments beyond [`Kernel::REDUCED`], and NaN and infinities, take the platform's `sin_cos`
 //! (std, or `libm` without std) lane by lane: a three-part reduction is exact only while `n`

@@ -121,3 +121,8 @@ pub mod casadi {
 #[cfg(doctest)]
 #[doc = include_str!("../../README.md")]
 pub struct ReadmeExamples;
+
+/// The generated API's examples (`docs/generated-api.md`), compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/generated-api.md")]
+pub struct GeneratedApiExamples;

@@ -7,7 +7,7 @@
 //! `cargo bench -p linkage-benches --bench dynamics`
 //!
 //! The sweep group reports the time of [`Sweep::LEN`] calls (one call is that over
-//! [`Sweep::LEN`]), one implementation after the other; the README's numbers are from the same
+//! [`Sweep::LEN`]), one implementation after the other; docs/speed.md's numbers are from the same
 //! sweep timed in interleaved rounds, which a loaded machine disturbs less:
 //!
 //! ```sh
